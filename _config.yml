@@ -1,0 +1,62 @@
+# Jupyter Book 1.x configuration of the lynxlab course.
+title: "lynxlab: modelling and control of the Lynx6 arm"
+author: lynxlab developers
+copyright: "2026"
+logo: ""
+only_build_toc_files: true
+exclude_patterns:
+  - _build
+  - .venv
+  - "**/.ipynb_checkpoints"
+  - README.md
+  - tests
+  - benchmarks
+  - binder
+  - lynxlab
+  - .ci
+
+execute:
+  # The build executes every notebook (they are committed without outputs).
+  execute_notebooks: force
+  timeout: 300
+  allow_errors: false
+  raise_on_error: true
+  show_tb: true
+  # A warning a notebook prints to stderr becomes a build warning (-W makes it fatal).
+  stderr_output: remove-warn
+
+parse:
+  myst_enable_extensions:
+    - amsmath
+    - colon_fence
+    - dollarmath
+    - substitution
+
+html:
+  use_repository_button: true
+  use_issues_button: false
+  use_multitoc_numbering: true
+  home_page_in_navbar: true
+  extra_footer: "Built from the thesis <em>Modeling and Control of 5DOF Robot Arm Using Supervisory Control</em>; all course text is our own."
+
+launch_buttons:
+  notebook_interface: jupyterlab
+  binderhub_url: "https://mybinder.org"
+
+repository:
+  # Set this to your own fork before hosting; the Binder button builds from it.
+  url: https://github.com/lynxlab/lynxlab
+  path_to_book: ""
+  branch: main
+
+sphinx:
+  extra_extensions:
+    - sphinx.ext.autodoc
+    - sphinx.ext.napoleon
+  config:
+    autodoc_member_order: bysource
+    autodoc_typehints: description
+    napoleon_google_docstring: false
+    napoleon_numpy_docstring: true
+    suppress_warnings: ["myst.header"]
+    html_show_copyright: true

@@ -1,0 +1,124 @@
+#!/usr/bin/env python3
+"""One entry point for everything the course needs, on any machine with python3.
+
+    python3 tasks.py book    # build the executed static book into _build/html
+    python3 tasks.py test    # the whole test suite (package, notebooks, book with -W)
+    python3 tasks.py lab     # open the notebooks in JupyterLab
+    python3 tasks.py bench   # run the benchmarks
+    python3 tasks.py clean   # remove _build and the virtual environment
+
+Each command first makes (or refreshes) its own virtual environment in .venv from
+the pinned environment.txt and installs lynxlab into it, so nothing but python3
+and the package registries is needed. The Makefile only forwards to this file.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import sys
+import venv
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent
+VENV = ROOT / ".venv"
+BIN = VENV / ("Scripts" if os.name == "nt" else "bin")
+PY = BIN / "python"
+STAMP = VENV / ".lynxlab-stamp"
+
+
+def _run(*cmd, env=None, check=True) -> int:
+    print("+", " ".join(str(c) for c in cmd), flush=True)
+    return subprocess.run([str(c) for c in cmd], cwd=ROOT, env=env, check=check).returncode
+
+
+def _fingerprint() -> str:
+    h = hashlib.sha256()
+    for name in ("environment.txt", "pyproject.toml"):
+        h.update((ROOT / name).read_bytes())
+    return h.hexdigest()
+
+
+def ensure_env() -> dict:
+    """Create or refresh .venv from environment.txt; return the environment to run in."""
+    if not PY.exists():
+        print(f"creating virtual environment in {VENV}", flush=True)
+        venv.EnvBuilder(with_pip=True, clear=True).create(VENV)
+    if not STAMP.exists() or STAMP.read_text() != _fingerprint():
+        _run(PY, "-m", "pip", "install", "--quiet", "--upgrade", "pip")
+        _run(PY, "-m", "pip", "install", "--quiet", "-r", "environment.txt")
+        _run(PY, "-m", "pip", "install", "--quiet", "--no-deps", "-e", ".")
+        # The notebooks name the kernel "python3": make that this environment's Python,
+        # whatever kernels the machine or the user already has.
+        _run(PY, "-m", "ipykernel", "install", "--sys-prefix", "--name", "python3",
+             "--display-name", "Python 3 (lynxlab)")
+        STAMP.write_text(_fingerprint())
+    env = dict(os.environ)
+    env["PATH"] = f"{BIN}{os.pathsep}{env.get('PATH', '')}"
+    env["VIRTUAL_ENV"] = str(VENV)
+    env["JUPYTER_PATH"] = str(VENV / "share" / "jupyter")
+    env["PYTHONHASHSEED"] = "0"
+    env.setdefault("MPLBACKEND", "Agg")
+    env.pop("PYTHONPATH", None)
+    return env
+
+
+def build_book(env: dict, out: Path | None = None) -> int:
+    """Execute every notebook and build the HTML book, warnings as errors."""
+    cmd = [BIN / "jupyter-book", "build", ".", "-W", "--keep-going", "--all"]
+    if out is not None:
+        cmd += ["--path-output", out]
+    return _run(*cmd, env=env, check=False)
+
+
+def cmd_book(args) -> int:
+    env = ensure_env()
+    rc = build_book(env)
+    if rc == 0:
+        print(f"\nThe course is in {ROOT / '_build' / 'html' / 'index.html'}")
+    return rc
+
+
+def cmd_test(args) -> int:
+    env = ensure_env()
+    script = ROOT / ".ci" / "install_browser.sh"
+    if script.exists():
+        # Headless Chromium for the browser tests (Debian's package; needs root/apt).
+        _run("bash", script, env=env, check=False)
+    return _run(PY, "-m", "pytest", *args, env=env, check=False)
+
+
+def cmd_lab(args) -> int:
+    env = ensure_env()
+    return _run(BIN / "jupyter", "lab", "book/01_introduction.ipynb", *args, env=env, check=False)
+
+
+def cmd_bench(args) -> int:
+    env = ensure_env()
+    rc = 0
+    for script in sorted((ROOT / "benchmarks").glob("bench_*.py")):
+        rc |= _run(PY, script, env=env, check=False)
+    return rc
+
+
+def cmd_clean(args) -> int:
+    for path in (ROOT / "_build", VENV):
+        shutil.rmtree(path, ignore_errors=True)
+    return 0
+
+
+COMMANDS = {"book": cmd_book, "test": cmd_test, "lab": cmd_lab, "bench": cmd_bench,
+            "clean": cmd_clean}
+
+
+def main(argv: list[str]) -> int:
+    if not argv or argv[0] not in COMMANDS:
+        print(__doc__)
+        return 2
+    return COMMANDS[argv[0]](argv[1:])
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

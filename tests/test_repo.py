@@ -1,0 +1,106 @@
+"""Repository-level checks: notebooks stripped, Binder in step with environment.txt,
+the table of contents complete, the public API importable and light."""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+NOTEBOOKS = sorted((ROOT / "book").rglob("*.ipynb"))
+
+
+def _pins(path: Path) -> dict[str, str]:
+    pins = {}
+    for line in path.read_text().splitlines():
+        line = line.split("#", 1)[0].strip()
+        if not line or line.startswith("-"):
+            continue
+        name, _, version = line.partition("==")
+        assert version, f"{path.name}: {line!r} is not pinned with =="
+        pins[name.strip().lower()] = version.strip()
+    return pins
+
+
+def test_there_are_notebooks():
+    assert len(NOTEBOOKS) >= 11, [p.name for p in NOTEBOOKS]
+
+
+@pytest.mark.parametrize("nb", NOTEBOOKS, ids=lambda p: str(p.relative_to(ROOT)))
+def test_notebook_committed_without_outputs(nb):
+    cells = json.loads(nb.read_text())["cells"]
+    dirty = [i for i, c in enumerate(cells) if c["cell_type"] == "code"
+             and (c.get("outputs") or c.get("execution_count") is not None)]
+    assert not dirty, f"{nb.name}: cells {dirty} carry outputs; strip them before committing"
+
+
+def test_binder_agrees_with_environment():
+    env = _pins(ROOT / "environment.txt")
+    req = ROOT / "binder" / "requirements.txt"
+    assert _pins(req) == env, "binder/requirements.txt must pin exactly environment.txt"
+    lines = [ln.strip() for ln in req.read_text().splitlines()]
+    assert "-e ." in lines, "binder/requirements.txt must install the package with '-e .'"
+    runtime = (ROOT / "binder" / "runtime.txt").read_text().strip()
+    assert re.fullmatch(r"python-3\.\d+", runtime), runtime
+
+
+def _toc_files():
+    import yaml  # pyyaml comes with jupyter-book
+
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
+    files, globs = [toc["root"]], []
+
+    def walk(entries):
+        for e in entries:
+            if "file" in e:
+                files.append(e["file"])
+            if "glob" in e:
+                globs.append(e["glob"])
+            walk(e.get("sections", []))
+
+    for part in toc["parts"]:
+        walk(part["chapters"])
+    return files, globs
+
+
+def test_toc_entries_exist_and_every_notebook_is_reached():
+    files, globs = _toc_files()
+    for f in files:
+        assert any((ROOT / (f + ext)).exists() for ext in (".md", ".ipynb")), f
+    reached = {ROOT / (f + ".ipynb") for f in files}
+    for g in globs:
+        matched = sorted(ROOT.glob(g))
+        assert matched, f"toc glob {g!r} matches no file"
+        reached.update(matched)
+    missing = [str(nb.relative_to(ROOT)) for nb in NOTEBOOKS if nb not in reached]
+    assert not missing, f"notebooks not in the table of contents: {missing}"
+
+
+def test_public_api_resolves():
+    import lynxlab
+
+    for name in lynxlab._API:
+        assert getattr(lynxlab, name) is not None, name
+    for mod in lynxlab._MODULES:
+        assert getattr(lynxlab, mod).__name__ == f"lynxlab.{mod}"
+
+
+def test_import_lynxlab_stays_light():
+    code = (
+        "import sys, lynxlab; heavy = [m for m in ('sympy', 'skfuzzy', 'meshcat', "
+        "'ipywidgets', 'matplotlib', 'control') if m in sys.modules]; print(heavy)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]", out.stdout
+
+
+def test_readme_commands_are_what_ci_runs():
+    readme = (ROOT / "README.md").read_text()
+    assert "python3 tasks.py book" in readme
+    assert "python3 tasks.py test" in readme
+    assert "python3 tasks.py test" in (ROOT / ".ci" / "run").read_text()
