@@ -1,0 +1,133 @@
+"""Point-to-point joint trajectories (cubic and quintic polynomials).
+
+The thesis drives every joint with a step from the home pose to the target and
+recommends "other types of inputs like cubic trajectory" as future work
+(thesis §7.2). A trajectory object here is a reference generator for
+:func:`lynxlab.simulate.simulate`: call it with a time and it returns the joint
+angles the loops should follow at that time. Angles in radians, times in seconds.
+
+Both polynomials start and stop at rest:
+
+- cubic, :math:`q(\\tau) = q_0 + \\Delta q\\,(3\\tau^2 - 2\\tau^3)`, continuous velocity;
+- quintic, :math:`q(\\tau) = q_0 + \\Delta q\\,(10\\tau^3 - 15\\tau^4 + 6\\tau^5)`,
+  continuous velocity and acceleration (zero at both ends),
+
+with :math:`\\tau = t / T` clipped to [0, 1], so the target is held after ``T``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+# Coefficients of the normalised blend s(tau) = sum c_k tau^k, k = 0..5, and its peak
+# velocity factor max ds/dtau (reached at tau = 1/2 for both).
+_BLENDS = {
+    "cubic": (np.array([0.0, 0.0, 3.0, -2.0, 0.0, 0.0]), 1.5),
+    "quintic": (np.array([0.0, 0.0, 0.0, 10.0, -15.0, 6.0]), 1.875),
+}
+
+
+def _as_angles(value, name: str) -> np.ndarray:
+    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must be a 1-D array of joint angles, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite (no NaN or inf), got {arr}")
+    return arr
+
+
+@dataclass(frozen=True)
+class JointTrajectory:
+    """A rest-to-rest polynomial move of every joint from ``q0`` to ``qf`` in ``T`` seconds.
+
+    Parameters
+    ----------
+    q0, qf : array_like, shape (n,)
+        Start and end joint angles [rad].
+    T : float
+        Duration of the move [s], finite and > 0.
+    kind : {"cubic", "quintic"}
+        The blend polynomial.
+    t0 : float
+        Time at which the move starts [s]; ``q0`` is held before it.
+    """
+
+    q0: np.ndarray
+    qf: np.ndarray
+    T: float
+    kind: str = "cubic"
+    t0: float = 0.0
+
+    def __post_init__(self):
+        q0 = _as_angles(self.q0, "q0")
+        qf = _as_angles(self.qf, "qf")
+        if q0.shape != qf.shape:
+            raise ValueError(f"q0 and qf must have the same shape, got {q0.shape} and {qf.shape}")
+        if not (np.isfinite(self.T) and self.T > 0):
+            raise ValueError(f"T (duration) must be finite and > 0 s, got {self.T!r}")
+        if not np.isfinite(self.t0):
+            raise ValueError(f"t0 must be finite, got {self.t0!r}")
+        if self.kind not in _BLENDS:
+            raise ValueError(f"kind must be one of {sorted(_BLENDS)}, got {self.kind!r}")
+        object.__setattr__(self, "q0", q0)
+        object.__setattr__(self, "qf", qf)
+        object.__setattr__(self, "T", float(self.T))
+        object.__setattr__(self, "t0", float(self.t0))
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return self.q0.size
+
+    def _tau(self, t):
+        t = np.asarray(t, dtype=float)
+        if not np.all(np.isfinite(t)):
+            raise ValueError("t must be finite")
+        tau = (t - self.t0) / self.T
+        return np.clip(tau, 0.0, 1.0), (tau > 0.0) & (tau < 1.0)
+
+    def _blend(self, tau, order: int):
+        coeffs = _BLENDS[self.kind][0]
+        poly = np.polynomial.Polynomial(coeffs)
+        return poly.deriv(order)(tau) if order else poly(tau)
+
+    def position(self, t) -> np.ndarray:
+        """Joint angles at time(s) ``t``: shape ``t.shape + (n,)`` [rad]."""
+        tau, _ = self._tau(t)
+        s = self._blend(tau, 0)
+        return self.q0 + np.multiply.outer(s, self.qf - self.q0)
+
+    def velocity(self, t) -> np.ndarray:
+        """Joint velocities at time(s) ``t`` [rad/s] (zero outside the move)."""
+        tau, inside = self._tau(t)
+        ds = np.where(inside, self._blend(tau, 1), 0.0) / self.T
+        return np.multiply.outer(ds, self.qf - self.q0)
+
+    def acceleration(self, t) -> np.ndarray:
+        """Joint accelerations at time(s) ``t`` [rad/s^2] (zero outside the move)."""
+        tau, inside = self._tau(t)
+        dds = np.where(inside, self._blend(tau, 2), 0.0) / self.T**2
+        return np.multiply.outer(dds, self.qf - self.q0)
+
+    def peak_velocity(self) -> np.ndarray:
+        """The largest joint speed of the move, per joint [rad/s] (at mid-move)."""
+        return _BLENDS[self.kind][1] * np.abs(self.qf - self.q0) / self.T
+
+    def __call__(self, t: float) -> np.ndarray:
+        """Reference for :func:`lynxlab.simulate.simulate`: joint angles at one time."""
+        return self.position(float(t))
+
+
+def cubic(q0, qf, T: float, t0: float = 0.0) -> JointTrajectory:
+    """Cubic rest-to-rest move (continuous velocity, acceleration jumps at the ends)."""
+    return JointTrajectory(q0, qf, T, "cubic", t0)
+
+
+def quintic(q0, qf, T: float, t0: float = 0.0) -> JointTrajectory:
+    """Quintic rest-to-rest move (continuous velocity and acceleration)."""
+    return JointTrajectory(q0, qf, T, "quintic", t0)
+
+
+__all__ = ["JointTrajectory", "cubic", "quintic"]
