@@ -1,0 +1,382 @@
+"""The Lynx6 arm of thesis Table 6.2 and its closed-form inverse kinematics.
+
+Holds :class:`Lynx6` (a :class:`~lynxlab.kinematics.dh.DHRobot` with the
+structure of Table 6.2), the ready-made instance :data:`LYNX6` (metres,
+radians, with our joint limits), :class:`UnreachableError`, and the helpers
+that turn a 4x4 pose into joint angles (Appendix A, Eqs. A.16-A.28).
+
+Joint limits. The thesis prints none. We use ranges that admit the home pose
+and the desired pose {120, 66, 100, 45, 15} deg of Chapter 6 and keep the
+geometry sensible (see :data:`LYNX6_LIMITS_DEG`). They are ours, not the
+thesis's; a stock hobby servo turns only about 180 deg, so the thesis's 120 deg
+base angle already exceeds a +/-90 deg servo centred at home.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .dh import DHLink, DHRobot, dh_transform
+from .euler import check_rotation, rot_x, rot_z
+
+__all__ = ["Lynx6", "LYNX6", "LYNX6_LIMITS_DEG", "UnreachableError", "check_transform",
+           "pose_error"]
+
+#: Our joint limits, degrees, (qmin, qmax) per joint, with the reason for each.
+LYNX6_LIMITS_DEG = (
+    (-180.0, 180.0),  # q1 base: a full turn (the thesis's pose needs 120 deg)
+    (-30.0, 210.0),  # q2 shoulder: the elbow stays above the base plate (12 sin 30 = 6 < 8 cm)
+    (-150.0, 150.0),  # q3 elbow: the forearm cannot fold onto the upper arm
+    (-150.0, 150.0),  # q4 wrist: the hand cannot fold onto the forearm
+    (-180.0, 180.0),  # q5 wrist rotation: a full turn
+)
+
+_JOINT_NAMES = ("q1 (base)", "q2 (shoulder)", "q3 (elbow)", "q4 (wrist)", "q5 (wrist rotation)")
+# the twist pattern the closed form relies on (Table 6.2): 90, 0, 0, -90, 0 degrees
+_ALPHAS = (math.pi / 2, 0.0, 0.0, -math.pi / 2, 0.0)
+
+
+class UnreachableError(ValueError):
+    """A pose the arm cannot take, with the reason.
+
+    Attributes
+    ----------
+    reason : str
+        ``"reach"`` (too far or too near), ``"orientation"`` (not achievable by a
+        5-DOF arm) or ``"limits"`` (solutions exist but a joint is out of range).
+    amount : float
+        How far off: metres for ``"reach"``, radians for ``"orientation"``,
+        radians beyond the limit for ``"limits"``.
+    joint : str or None
+        The joint that violates its limit (``"limits"`` only).
+    """
+
+    def __init__(self, message: str, reason: str, amount: float = float("nan"), joint=None):
+        super().__init__(message)
+        self.reason = reason
+        self.amount = amount
+        self.joint = joint
+
+
+def check_transform(T, name: str = "T", tol: float = 1e-6) -> np.ndarray:
+    """Return ``T`` as a float (4, 4) array if it is a rigid homogeneous transform.
+
+    Raises ``ValueError`` naming the problem: wrong shape, NaN/inf, a bottom row
+    other than ``[0, 0, 0, 1]``, a rotation block that is not orthonormal within
+    ``tol`` or is a reflection.
+    """
+    try:
+        T = np.asarray(T, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a numeric 4x4 array") from None
+    if T.shape != (4, 4):
+        raise ValueError(f"{name} must be one 4x4 homogeneous transform, got shape {T.shape}")
+    if not np.all(np.isfinite(T)):
+        raise ValueError(f"{name} must be finite (it holds NaN or inf)")
+    if np.abs(T[3] - [0.0, 0.0, 0.0, 1.0]).max() > tol:
+        raise ValueError(f"{name} is not a rigid transform: bottom row is {T[3]}, not [0 0 0 1]")
+    try:
+        check_rotation(T[:3, :3], name=f"the rotation block of {name}", tol=tol)
+    except ValueError as exc:
+        raise ValueError(f"{name} is not a rigid transform: {exc}") from None
+    return T
+
+
+def pose_error(T1, T2):
+    """Position error (m) and rotation error (rad) between poses, broadcast over ``(...)``.
+
+    The rotation error is the angle of ``R1^T R2``, computed as
+    ``2 asin(|R1 - R2|_F / (2 sqrt 2))`` (accurate for small angles).
+    """
+    T1, T2 = np.asarray(T1, dtype=float), np.asarray(T2, dtype=float)
+    dp = np.linalg.norm(T1[..., :3, 3] - T2[..., :3, 3], axis=-1)
+    f = np.linalg.norm(T1[..., :3, :3] - T2[..., :3, :3], axis=(-2, -1))
+    dr = 2.0 * np.arcsin(np.clip(f / (2.0 * math.sqrt(2.0)), 0.0, 1.0))
+    return dp, dr
+
+
+def _wrap(x):
+    """Angles mapped to (-pi, pi]."""
+    return -((-np.asarray(x) + math.pi) % (2.0 * math.pi) - math.pi)
+
+
+def _table_links():
+    from lynxlab import thesis
+
+    links = []
+    for row, (lo, hi) in zip(thesis.TABLE_6_2, LYNX6_LIMITS_DEG, strict=True):
+        links.append(
+            DHLink(
+                a=row["a_cm"] / 100.0,
+                alpha=math.radians(row["alpha_deg"]),
+                d=row["d_cm"] / 100.0,
+                qmin=math.radians(lo),
+                qmax=math.radians(hi),
+            )
+        )
+    return tuple(links)
+
+
+@dataclass(frozen=True, repr=False)
+class Lynx6(DHRobot):
+    """The 5-DOF Lynx6 arm (thesis Table 6.2), standard DH, SI units.
+
+    Any DH table with the twist pattern ``90, 0, 0, -90, 0`` deg, ``a1 = a5 = 0``
+    and ``d2 = d3 = d4 = 0`` works (other lengths are allowed); the default is
+    Table 6.2 in metres with :data:`LYNX6_LIMITS_DEG`.
+    """
+
+    links: tuple = field(default_factory=_table_links)
+    name: str = "Lynx6"
+    joint_names: tuple = _JOINT_NAMES
+
+    def __post_init__(self):
+        super().__post_init__()
+        L = self.links
+        if len(L) != 5:
+            raise ValueError(f"Lynx6 needs 5 DH rows, got {len(L)}")
+        for i, (lk, al) in enumerate(zip(L, _ALPHAS, strict=True)):
+            if abs(lk.alpha - al) > 1e-12:
+                raise ValueError(
+                    f"Lynx6 link {i + 1}: alpha must be {math.degrees(al):g} deg for the "
+                    f"closed-form IK, got {math.degrees(lk.alpha):g} deg"
+                )
+        if L[0].a != 0 or L[4].a != 0 or any(L[i].d != 0 for i in (1, 2, 3)):
+            raise ValueError("Lynx6 needs a1 = a5 = 0 and d2 = d3 = d4 = 0 (Table 6.2 layout)")
+        if L[1].a <= 0 or L[2].a <= 0:
+            raise ValueError("Lynx6 needs positive a2 and a3")
+
+    # -- the lengths by their thesis names -----------------------------------------------
+    @property
+    def d1(self) -> float:
+        return self.links[0].d
+
+    @property
+    def a2(self) -> float:
+        return self.links[1].a
+
+    @property
+    def a3(self) -> float:
+        return self.links[2].a
+
+    @property
+    def a4(self) -> float:
+        return self.links[3].a
+
+    @property
+    def d5(self) -> float:
+        return self.links[4].d
+
+    # -- inverse kinematics ---------------------------------------------------------------
+    def _azimuths(self, T):
+        """Candidate base angles theta1 (the arm plane through p and the approach axis)."""
+        p_h = T[:2, 3]
+        a_h = T[:2, 2]
+        L = self.a2 + self.a3 + self.a4 + self.d5
+        S = np.outer(p_h, p_h) / L**2 + np.outer(a_h, a_h)
+        w, V = np.linalg.eigh(S)
+        if w[-1] < 1e-24:  # tool on the base axis, pointing straight up or down
+            base = 0.0
+        else:
+            u = V[:, -1]
+            base = math.atan2(u[1], u[0])
+        return base, (w[-1] < 1e-24)
+
+    def _branches(self, T, tol):
+        """All (theta1..theta5) candidates from the algebra of Eqs. (A.16)-(A.28).
+
+        Returns (candidates, problems) where problems collects UnreachableErrors.
+        """
+        a2, a3, a4, d5 = self.a2, self.a3, self.a4, self.d5
+        base, _ = self._azimuths(T)
+        cands, problems = [], []
+        for t1 in (base, base + math.pi):
+            A1 = dh_transform(t1, self.d1, 0.0, math.pi / 2)
+            M = np.linalg.solve(A1, T)  # [A_1]^-1 H_5 = A_2 A_3 A_4 A_5  (A.16)-(A.17)
+            off_rot = math.asin(min(1.0, abs(M[2, 2])))  # (A.20): must be 0
+            off_pos = abs(M[2, 3])  # (A.21): must be 0
+            if off_rot > tol or off_pos > tol:
+                problems.append(
+                    UnreachableError(
+                        "orientation not achievable by a 5-DOF arm: the tool's approach axis "
+                        f"z5 must lie in the vertical plane through the base axis and the tool "
+                        f"point; it leaves that plane by {off_rot:.3g} rad "
+                        f"({math.degrees(off_rot):.3g} deg) and the tool point by "
+                        f"{off_pos:.3g} m",
+                        "orientation",
+                        max(off_rot, off_pos),
+                    )
+                )
+                continue
+            t5 = math.atan2(-M[2, 0], -M[2, 1])  # (A.18)-(A.19), (A.23)
+            phi = math.atan2(-M[0, 2], M[1, 2])  # theta_234 from the third column of (A.17)
+            wx = M[0, 3] - a4 * math.cos(phi) + d5 * math.sin(phi)
+            wy = M[1, 3] - a4 * math.sin(phi) - d5 * math.cos(phi)
+            r = math.hypot(wx, wy)  # distance shoulder -> wrist (frame 3 origin... o_3)
+            outer, inner = a2 + a3, abs(a2 - a3)
+            if r > outer + tol or r < inner - tol:
+                by = r - outer if r > outer else inner - r
+                where = "too far from" if r > outer else "too close to"
+                problems.append(
+                    UnreachableError(
+                        f"target out of reach by {by:.4g} m: with this tool orientation the "
+                        f"wrist point o3 is {r:.4g} m from the shoulder, {where} the "
+                        f"[{inner:.4g}, {outer:.4g}] m the upper arm and forearm can span",
+                        "reach",
+                        by,
+                    )
+                )
+                continue
+            # (A.27)-(A.28): planar two-link arm, cos(theta3) by the law of cosines
+            s3sq = max(0.0, (outer**2 - r**2) * (r**2 - inner**2)) / (2 * a2 * a3) ** 2
+            c3 = min(1.0, max(-1.0, (r**2 - a2**2 - a3**2) / (2 * a2 * a3)))
+            s3 = math.sqrt(s3sq)
+            for sign in (1.0, -1.0):
+                t3 = math.atan2(sign * s3, c3)
+                t2 = math.atan2(wy, wx) - math.atan2(a3 * math.sin(t3), a2 + a3 * math.cos(t3))
+                t4 = phi - t2 - t3  # (A.26): theta_4 = theta_234 - theta_2 - theta_3
+                cands.append((t1, t2, t3, t4, t5))
+                if s3 == 0.0:
+                    break
+        return cands, problems
+
+    def ik(self, T, *, tol: float = 1e-9, q_ref=None) -> np.ndarray:
+        """Every joint solution within the limits whose FK reproduces ``T``.
+
+        Closed form after Appendix A (Eqs. A.16-A.28): ``theta1`` from the vertical
+        plane that holds the tool point and the approach axis (two branches, 180 deg
+        apart), ``theta5`` and ``theta234`` from ``[A_1]^-1 H`` (A.17), ``theta3`` by
+        the law of cosines (elbow up/down), ``theta2`` and ``theta4`` from the rest.
+        Each candidate is mapped into the joint limits (every ``2 pi`` copy inside the
+        limits is kept) and kept only if its FK reproduces ``T`` within ``tol``
+        (metres and radians).
+
+        Parameters
+        ----------
+        T : array_like (4, 4)
+            Desired tool pose ``H_5^0`` in the base frame (m).
+        tol : float
+            Acceptance tolerance, metres and radians.
+        q_ref : array_like (5,), optional
+            If given, solutions are sorted by wrapped distance to it (nearest first).
+
+        Returns
+        -------
+        ndarray (k, 5)
+            ``k >= 1`` solutions, rad. At most 4 (base front/back x elbow up/down) plus
+            ``2 pi`` copies where the limits span more than a turn. When the tool point
+            lies on the base axis with a vertical approach axis, ``theta1`` and ``theta5``
+            are not separately defined (only their sum or difference); the solutions
+            then take ``theta1 = 0`` or ``pi``.
+
+        Raises
+        ------
+        UnreachableError
+            With ``reason`` ``"orientation"``, ``"reach"`` or ``"limits"``.
+        ValueError
+            If ``T`` is not a rigid 4x4 transform.
+        """
+        T = check_transform(T)
+        if not (tol > 0 and math.isfinite(tol)):
+            raise ValueError(f"tol must be a positive finite number, got {tol!r}")
+        cands, problems = self._branches(T, tol)
+        if not cands:
+            raise problems[0]
+        offsets = np.array([lk.offset for lk in self.links])
+        lo, hi = self.qlim
+        sols = []
+        worst = None  # (excess, joint name, value) of the best candidate outside limits
+        for theta in cands:
+            q = _wrap(np.array(theta) - offsets)
+            # every 2*pi copy of each joint inside [lo - tol, hi + tol]
+            choices = []
+            for j in range(self.n):
+                ks = np.arange(math.ceil((lo[j] - tol - q[j]) / (2 * math.pi)),
+                               math.floor((hi[j] + tol - q[j]) / (2 * math.pi)) + 1)
+                choices.append(q[j] + 2 * math.pi * ks)
+            if all(len(c) for c in choices):
+                grids = np.meshgrid(*choices, indexing="ij")
+                for qq in np.stack([g.ravel() for g in grids], axis=-1):
+                    sols.append(np.clip(qq, lo, hi))
+            else:
+                # how far each joint is outside its range, at its best 2*pi copy
+                excess = np.array([
+                    min(max(lo[j] - (q[j] + k), (q[j] + k) - hi[j], 0.0)
+                        for k in (-2 * math.pi, 0.0, 2 * math.pi))
+                    for j in range(self.n)
+                ])
+                j = int(np.argmax(excess))
+                if worst is None or excess.sum() < worst[0]:
+                    worst = (excess.sum(), j, q[j], excess[j])
+        if sols:
+            S = np.array(sols)
+            dp, dr = pose_error(self.fk(S), T)
+            S = S[(dp <= tol) & (dr <= tol)]
+            if len(S):
+                keep = [0]
+                for i in range(1, len(S)):
+                    if np.abs(S[keep] - S[i]).max(axis=1).min() > 1e-9:
+                        keep.append(i)
+                S = S[keep]
+                if q_ref is not None:
+                    qr = self.check_q(q_ref)
+                    S = S[np.argsort(np.abs(_wrap(S - qr)).sum(axis=1), kind="stable")]
+                return S
+        if worst is not None:
+            _, j, val, exc = worst
+            lk = self.links[j]
+            raise UnreachableError(
+                f"pose reachable only outside a joint limit: {self.joint_names[j]} would be "
+                f"{math.degrees(val):.3f} deg, outside [{math.degrees(lk.qmin):.1f}, "
+                f"{math.degrees(lk.qmax):.1f}] deg (by {math.degrees(exc):.3g} deg)",
+                "limits",
+                float(exc),
+                self.joint_names[j],
+            )
+        raise UnreachableError(  # pragma: no cover - numerical safety net
+            "no candidate reproduced T within tol", "reach", float("nan")
+        )
+
+    def tool_pose(self, p, pitch: float, roll: float) -> np.ndarray:
+        """The pose with tool point ``p``, wrist angle ``pitch`` and roll ``roll``.
+
+        ``theta1 = atan2(p_y, p_x)`` (0 if ``p`` is on the base axis), ``theta234 =
+        pitch`` and ``theta5 = roll``: ``H = A_1 [Rz(pitch) Rx(-90 deg) Rz(roll), p_1]``
+        as in the right-hand side of Eq. (A.17). ``pitch = 0`` points the approach axis
+        ``z5`` straight up (as at home); ``pitch = pi/2`` points it horizontally back
+        toward the base axis, ``-pi/2`` away from it.
+        """
+        try:
+            p = np.asarray(p, dtype=float)
+        except (TypeError, ValueError):
+            raise TypeError("p must be a numeric 3-vector in metres") from None
+        if p.shape != (3,):
+            raise ValueError(f"p must be a 3-vector (x, y, z) in metres, got shape {p.shape}")
+        for name, v in (("p", p), ("pitch", pitch), ("roll", roll)):
+            if not np.all(np.isfinite(np.asarray(v, dtype=float))):
+                raise ValueError(f"{name} must be finite, got {v!r}")
+        t1 = math.atan2(p[1], p[0]) if math.hypot(p[0], p[1]) > 0 else 0.0
+        A1 = dh_transform(t1, self.d1, 0.0, math.pi / 2)
+        H1 = np.eye(4)
+        H1[:3, :3] = rot_z(float(pitch)) @ rot_x(-math.pi / 2) @ rot_z(float(roll))
+        H1[:3, 3] = np.linalg.solve(A1, np.append(p, 1.0))[:3]
+        H1[2, 3] = 0.0  # exactly in the arm plane (rounding only)
+        return A1 @ H1
+
+    def ik_position(self, p, pitch: float, roll: float = 0.0, **kw) -> np.ndarray:
+        """IK from a tool point, a wrist pitch and a roll: ``ik(tool_pose(p, pitch, roll))``.
+
+        A 5-DOF arm cannot take an arbitrary orientation; position + pitch + roll is the
+        orientation it can always be asked for. See :meth:`tool_pose` for the angles.
+        """
+        return self.ik(self.tool_pose(p, pitch, roll), **kw)
+
+    def __repr__(self) -> str:
+        return f"Lynx6(a2={self.a2}, a3={self.a3}, a4={self.a4}, d1={self.d1}, d5={self.d5})"
+
+
+#: The Lynx6 of Table 6.2 in metres and radians, with :data:`LYNX6_LIMITS_DEG`.
+LYNX6 = Lynx6()
