@@ -1,0 +1,289 @@
+"""Armature-controlled DC motor models of the joints (thesis section 2.3, Appendix A.4-A.5).
+
+What this module holds
+----------------------
+* :class:`DCMotor` -- the parameters of one motor (thesis Table 2.2 symbols) and its
+  transfer functions and state-space model.
+* :data:`THESIS_MOTOR` -- Table 2.2, gear ratio ``gr = 1`` (see below).
+* :data:`MOTOR5` -- a physical parameter set whose voltage -> position transfer
+  function *equals* the fifth joint's eq. (6.1).
+* :data:`LYNX6_MOTORS` -- one motor per Lynx6 joint (Table 6.1).
+
+The model (eqs. A.31-A.38 with the load torque of Fig. 2.3 / eq. 2.24)::
+
+    La di/dt + Ra i = v - Kb w                     (A.35)
+    Jm dw/dt + Bm w = Kt i + d / gr                (A.36 plus the load path)
+    dtheta/dt = w
+
+so that, with ``Q(s) = (La s + Ra)(Jm s + Bm) + Kt Kb``,
+
+    theta/V = Kt / (s Q(s))                          (eq. 2.23 corrected: Q holds Ra Bm)
+    theta/D = ((La s + Ra) / gr) / (s Q(s))          (eq. 2.24 corrected: Bm, not Bm La)
+
+Sign of the load: ``d`` is the external torque on the joint, positive in the direction
+of positive ``theta`` -- the sign the thesis prints in eqs. 2.24, 3.13 and 3.14
+(Appendix A.41-A.47 carry the opposite sign, and A.48 then drops it). A load that
+resists a positive motion (gravity on a raised link, the -0.5 N*m of Chapter 6) is a
+negative ``d``.
+
+Gear ratio: the thesis keeps the structure of Fig. 2.3, in which ``gr`` divides the
+load torque only; the voltage -> position path has no ``gr`` (the printed eqs. 2.28,
+3.12 and 6.1 are used directly as voltage -> *joint angle*). We keep that structure:
+``theta`` is the controlled joint angle, and the motor parameters are to be read as
+the motor-plus-gearbox lumped as the joint sees it, except that a joint load torque is
+scaled by ``1/gr``. Table 2.2 gives no value for ``gr``; the numbers of eq. (3.13),
+``(0.000052 s + 2)/(...)``, have the constant ``Ra/gr = 2`` with ``Ra = 2``, so the
+thesis computed with ``gr = 1``; :data:`THESIS_MOTOR` uses ``gr = 1``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
+
+from . import thesis
+
+__all__ = [
+    "DCMotor",
+    "THESIS_MOTOR",
+    "MOTOR5",
+    "LYNX6_MOTORS",
+    "LYNX6_MOTOR_NOTES",
+    "motor_from_tf",
+]
+
+
+@dataclass(frozen=True)
+class DCMotor:
+    """Armature-controlled DC motor with a load-torque input (thesis Table 2.2 symbols).
+
+    Parameters
+    ----------
+    Jm : float
+        Rotor (plus reflected load) moment of inertia, kg*m^2, > 0.
+    Bm : float
+        Viscous friction coefficient, N*m*s/rad, >= 0.
+    Kb : float
+        Back-EMF constant, V*s/rad, >= 0 (A.34).
+    Kt : float
+        Torque constant, N*m/A, > 0 (A.33).
+    Ra : float
+        Armature resistance, ohm, > 0.
+    La : float
+        Armature inductance, H, > 0.
+    gr : float, optional
+        Gear ratio dividing the load torque, eq. (2.24), > 0. Default 1.
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter, if a value is NaN/inf or outside its range.
+    """
+
+    Jm: float
+    Bm: float
+    Kb: float
+    Kt: float
+    Ra: float
+    La: float
+    gr: float = 1.0
+
+    _RULES = {  # name -> (strict lower bound?, description)
+        "Jm": (True, "> 0 kg*m^2"),
+        "Bm": (False, ">= 0 N*m*s/rad"),
+        "Kb": (False, ">= 0 V*s/rad"),
+        "Kt": (True, "> 0 N*m/A"),
+        "Ra": (True, "> 0 ohm"),
+        "La": (True, "> 0 H"),
+        "gr": (True, "> 0"),
+    }
+
+    def __post_init__(self):
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+                raise TypeError(f"DCMotor.{f.name} must be a real number, got {v!r}")
+            v = float(v)
+            strict, text = self._RULES[f.name]
+            if not math.isfinite(v) or (v <= 0 if strict else v < 0):
+                raise ValueError(f"DCMotor.{f.name} must be finite and {text}, got {v!r}")
+            object.__setattr__(self, f.name, v)
+
+    # ------------------------------------------------------------------ polynomials
+    def char_poly(self) -> np.ndarray:
+        """Coefficients of ``Q(s) = (La s + Ra)(Jm s + Bm) + Kt Kb`` (highest power first).
+
+        ``Q = Jm La s^2 + (La Bm + Jm Ra) s + (Ra Bm + Kt Kb)``: eq. (2.23)'s bracket
+        plus the ``Ra Bm`` term it leaves out (eq. 3.12's numbers include it).
+        """
+        return np.array(
+            [self.Jm * self.La, self.La * self.Bm + self.Jm * self.Ra,
+             self.Ra * self.Bm + self.Kt * self.Kb]
+        )
+
+    def position_coeffs(self) -> tuple[np.ndarray, np.ndarray]:
+        """(num, den) of theta/V = Kt / (s Q(s)), eq. (2.23) corrected."""
+        return np.array([self.Kt]), np.append(self.char_poly(), 0.0)
+
+    def speed_coeffs(self) -> tuple[np.ndarray, np.ndarray]:
+        """(num, den) of omega/V = Kt / Q(s), eq. (2.22) corrected."""
+        return np.array([self.Kt]), self.char_poly()
+
+    def disturbance_coeffs(self) -> tuple[np.ndarray, np.ndarray]:
+        """(num, den) of theta/D = ((La s + Ra)/gr) / (s Q(s)), eq. (2.24) corrected."""
+        return np.array([self.La, self.Ra]) / self.gr, np.append(self.char_poly(), 0.0)
+
+    def poles(self) -> np.ndarray:
+        """Open-loop poles of theta/V (0 and the roots of Q), sorted by real part (eq. 2.29)."""
+        p = np.concatenate([[0.0], np.roots(self.char_poly())])
+        return p[np.argsort(-p.real)]
+
+    # ---------------------------------------------------------------- python-control
+    def tf(self):
+        """Armature voltage -> shaft (joint) position, ``control.TransferFunction``, eq. (2.23)."""
+        import control
+
+        return control.tf(*self.position_coeffs())
+
+    def speed_tf(self):
+        """Armature voltage -> shaft speed, ``control.TransferFunction``, eq. (2.22)."""
+        import control
+
+        return control.tf(*self.speed_coeffs())
+
+    def disturbance_tf(self):
+        """Load torque (joint side) -> position through ``1/gr``, eq. (2.24) corrected."""
+        import control
+
+        return control.tf(*self.disturbance_coeffs())
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Plain-numpy continuous model ``(A, B, Bd, C)``, state ``[i_a, theta, omega]``.
+
+        ``A`` and ``B`` are eq. (2.26), ``C`` is eq. (2.27); ``Bd`` is the load-torque
+        column ``[0, 0, 1/(gr Jm)]`` (the torque balance A.36 with ``+ d/gr``).
+        """
+        A = np.array(
+            [
+                [-self.Ra / self.La, 0.0, -self.Kb / self.La],
+                [0.0, 0.0, 1.0],
+                [self.Kt / self.Jm, 0.0, -self.Bm / self.Jm],
+            ]
+        )
+        B = np.array([1.0 / self.La, 0.0, 0.0])
+        Bd = np.array([0.0, 0.0, 1.0 / (self.gr * self.Jm)])
+        C = np.array([0.0, 1.0, 0.0])
+        return A, B, Bd, C
+
+    def ss(self):
+        """State space of eqs. (2.26)-(2.27), ``control.StateSpace``.
+
+        States ``[i_a, theta, omega]``; inputs ``[v_a, d]`` (voltage, then the load torque
+        on the joint side); output ``theta``.
+        """
+        import control
+
+        A, B, Bd, C = self.matrices()
+        return control.ss(
+            A, np.column_stack([B, Bd]), C[None, :], np.zeros((1, 2)),
+            inputs=["v_a", "d"], outputs=["theta"], states=["i_a", "theta", "omega"],
+        )
+
+    # ------------------------------------------------------------------- variants
+    def parallel(self, k: int = 2) -> DCMotor:
+        """``k`` identical motors on one shaft, driven by the same voltage, as one motor.
+
+        Each armature sees the same voltage and the same speed, so the armatures are in
+        parallel (``Ra/k``, ``La/k``, total current ``k i``) and the rotors add
+        (``k Jm``, ``k Bm``); ``Kt`` and ``Kb`` are unchanged. Voltage -> position is
+        then exactly the single motor's (every coefficient of ``s Q(s)`` and ``Kt``
+        scale alike), while the load path is divided by ``k``: the load is shared.
+        """
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
+            raise ValueError(f"k must be an integer >= 1, got {k!r}")
+        return replace(self, Jm=self.Jm * k, Bm=self.Bm * k, Ra=self.Ra / k, La=self.La / k)
+
+    def stall_voltage_per_torque(self) -> float:
+        """Steady voltage that holds 1 N*m of joint load at rest: ``Ra / (gr Kt)``, V/(N*m)."""
+        return self.Ra / (self.gr * self.Kt)
+
+
+def motor_from_tf(num0: float, den: tuple[float, float, float], *, Kt: float, Ra: float,
+                  gr: float = 1.0) -> DCMotor:
+    """A motor with ``Kb = Kt`` whose theta/V is ``num0 / (den[0] s^3 + den[1] s^2 + den[2] s)``.
+
+    A transfer function fixes its coefficients only up to a common factor ``c``, so
+    with ``Kt`` chosen, ``c = Kt / num0`` and
+
+    ``(La s + Ra)(Jm s + Bm) = c (den[0] s^2 + den[1] s + den[2]) - Kt Kb``.
+
+    With ``Kb = Kt`` (SI, lossless conversion) the right side is a known quadratic; its
+    two roots are ``-Ra/La`` and ``-Bm/Jm``. The faster root is taken as the electrical
+    one, and ``Ra`` fixes the split of the leading coefficient between ``La`` and ``Jm``.
+    Admissible (``Bm >= 0``, real roots) iff ``Kt^2 <= c den[2]``, i.e.
+    ``Kt <= den[2] / num0``.
+
+    Raises
+    ------
+    ValueError
+        If no admissible parameter set exists for the given ``Kt``.
+    """
+    c = Kt / num0
+    a2, a1, a0 = (c * den[0], c * den[1], c * den[2] - Kt * Kt)
+    if a0 < 0:
+        raise ValueError(
+            f"Kt must be <= den[2]/num0 = {den[2] / num0:.6g} N*m/A for Bm >= 0, got {Kt!r}"
+        )
+    disc = a1 * a1 - 4 * a2 * a0
+    if disc < 0:
+        raise ValueError("the mechanical/electrical quadratic has complex roots: no real motor")
+    r_fast = (-a1 - math.sqrt(disc)) / (2 * a2)  # -Ra/La
+    r_slow = a0 / (a2 * r_fast)  # product of roots = a0/a2 (stable for a0 ~ 0)
+    La = Ra / -r_fast
+    Jm = a2 / La
+    Bm = -r_slow * Jm
+    return DCMotor(Jm=Jm, Bm=max(Bm, 0.0), Kb=Kt, Kt=Kt, Ra=Ra, La=La, gr=gr)
+
+
+#: Table 2.2 with ``gr = 1`` (what eq. 3.13's numbers imply).
+THESIS_MOTOR = DCMotor(**thesis.TABLE_2_2, gr=1.0)
+
+# --- MOTOR5: the free parameters of eq. (6.1), chosen by H-motor --------------------
+#: Torque (= back-EMF) constant chosen for the HS-81's micro motor, N*m/A. Eq. (6.1)
+#: needs Kt <= 0.006817/1.5 = 4.54e-3 for a non-negative friction; 3 mN*m/A is a
+#: typical value for a 10-12 mm micro motor.
+MOTOR5_KT = 3.0e-3
+#: Armature resistance chosen for the HS-81's micro motor, ohm.
+MOTOR5_RA = 4.0
+#: Gear ratio chosen for the HS-81 (a typical micro-servo reduction); it sets only the
+#: load path. With it, holding 0.5 N*m at rest takes Ra/(gr Kt)*0.5 = 4.4 V, close to the
+#: 4.3 V of THESIS_MOTOR, and the speed 1.5/0.006817 rad/s/V times 4.8 V over 150 is
+#: 7 rad/s at the horn, near the HS-81's rated 0.11 s/60 deg (9.5 rad/s).
+MOTOR5_GR = 150.0
+
+#: Eq. (6.1) realised as a DCMotor (exactly the same voltage -> position TF).
+MOTOR5 = motor_from_tf(
+    thesis.EQ_6_1["num"][0], thesis.EQ_6_1["den"][:3], Kt=MOTOR5_KT, Ra=MOTOR5_RA, gr=MOTOR5_GR
+)
+
+#: One motor per joint of the Lynx6 (Table 6.1): HS-442 on joints 1-4 modelled by Table
+#: 2.2 (the thesis's only HS-442-class model), the shoulder's two HS-442 in parallel
+#: (same voltage -> angle TF, half the load sensitivity), HS-81 on joint 5 = eq. (6.1).
+LYNX6_MOTORS: tuple[DCMotor, ...] = (
+    THESIS_MOTOR,
+    THESIS_MOTOR.parallel(2),
+    THESIS_MOTOR,
+    THESIS_MOTOR,
+    MOTOR5,
+)
+
+#: Why each joint has the model it has (shown in the book's joint-motor table).
+LYNX6_MOTOR_NOTES: tuple[str, ...] = (
+    "HS-442: Table 2.2 (the thesis gives no HS-442 data)",
+    "2x HS-442 in parallel: Table 2.2 .parallel(2) -- same theta/V, half the load path",
+    "HS-442: Table 2.2",
+    "HS-442: Table 2.2",
+    "HS-81: eq. (6.1) realised with Kt = Kb = 3 mN*m/A, Ra = 4 ohm, gr = 150 (our choices)",
+)

@@ -1,0 +1,374 @@
+"""The closed-loop engine: n DC-motor joints under any controller, at a fixed sample time.
+
+What this module holds: :func:`simulate`, its result :class:`SimResult`, the load-step
+description :class:`LoadStep`, and :func:`discretize` (the exact zero-order-hold model
+of a motor, also used by the tests).
+
+How a run goes (design.md section 3). With sample time ``dt`` and ``t_k = k dt``,
+``k = 0 .. N`` (``N = round(t_end/dt)``), at every sample ``k``:
+
+1. measure ``y_k = theta(t_k)``, read the reference ``r_k`` and the load ``d_k``;
+2. ``u_k = controller.step(r_k, y_k, dt)`` (once per sample), plus
+   ``feedforward.step(d_k, dt)`` if given, then clipped to ``+-u_limit``;
+3. hold ``u_k`` and ``d_k`` constant over ``[t_k, t_k+1)`` and advance the plant
+   exactly: ``x_{k+1} = Ad x_k + Bv u_k + Bw d_k`` with ``Ad, Bv, Bw`` from the matrix
+   exponential of the augmented matrix (zero-order hold, no integration error).
+
+All joints advance together: ``Ad`` is stored as an ``(n, 3, 3)`` stack and one batched
+product per sample moves all of them.
+
+A load step ``LoadStep(time, torque, joint)`` is active from the first sample ``t_k``
+with ``t_k >= time`` (steps between samples are rounded up to the next sample); load
+torques are on the joint side and enter through ``1/gr`` (eq. 2.24). Divergence: the run
+stops early, with ``stable=False`` and a ``reason``, as soon as a state is not finite or
+``|theta|`` exceeds :data:`DIVERGENCE_LIMIT_RAD`; the arrays then end at the last good
+sample (no NaN, no overflow).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.linalg import expm
+
+from .motor import DCMotor
+
+__all__ = ["simulate", "SimResult", "LoadStep", "discretize", "DIVERGENCE_LIMIT_RAD"]
+
+#: A joint angle beyond this (rad, about 16 turns) means the loop has diverged.
+DIVERGENCE_LIMIT_RAD = 100.0
+_STATE_LIMIT = 1e9  # |i_a| (A) or |omega| (rad/s) beyond this: diverged
+
+
+@dataclass(frozen=True)
+class LoadStep:
+    """A step of load torque on the joint side.
+
+    Parameters
+    ----------
+    time : float
+        When the step happens, s (>= 0).
+    torque : float
+        Step height, N*m, added to the load from ``time`` on (steps add up). Positive
+        torque acts in the positive-theta direction (eq. 2.24's sign).
+    joint : int or None
+        Joint index 0..n-1, or None for all joints.
+    """
+
+    time: float
+    torque: float
+    joint: int | None = None
+
+    def __post_init__(self):
+        for name in ("time", "torque"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+                raise TypeError(f"LoadStep.{name} must be a real number, got {v!r}")
+            if not math.isfinite(float(v)):
+                raise ValueError(f"LoadStep.{name} must be finite, got {v!r}")
+            object.__setattr__(self, name, float(v))
+        if self.time < 0:
+            raise ValueError(f"LoadStep.time must be >= 0 s, got {self.time!r}")
+        if self.joint is not None and (
+            isinstance(self.joint, bool) or not isinstance(self.joint, (int, np.integer))
+        ):
+            raise TypeError(f"LoadStep.joint must be an int or None, got {self.joint!r}")
+
+
+@dataclass
+class SimResult:
+    """Time series of one closed-loop run; every array is (T, n) except ``t`` (T,).
+
+    Attributes
+    ----------
+    t : sample times, s.
+    r : reference, rad.
+    theta, omega, i_a : joint angle (rad), speed (rad/s), armature current (A).
+    u : applied (clipped) armature voltage, V.
+    e : error ``r - theta``, rad.
+    extra : controller telemetry, name -> (T, n); plus ``"u_ff"`` (feedforward volts)
+        when a feedforward is given.
+    stable : False if the run diverged and was stopped early.
+    reason : why it stopped early ("" when stable).
+    d : load torque on the joint side, N*m.
+    dt : sample time, s.
+    """
+
+    t: np.ndarray
+    r: np.ndarray
+    theta: np.ndarray
+    omega: np.ndarray
+    i_a: np.ndarray
+    u: np.ndarray
+    e: np.ndarray
+    extra: dict = field(default_factory=dict)
+    stable: bool = True
+    reason: str = ""
+    d: np.ndarray | None = None
+    dt: float = float("nan")
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return self.theta.shape[1]
+
+
+def discretize(motor: DCMotor, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Exact zero-order-hold model ``(Ad, Bv, Bw)`` of one motor for sample time ``dt``.
+
+    ``expm([[A, B, Bd], [0, 0, 0]] dt) = [[Ad, Bv, Bw], [0, I, 0] ...]``: the standard
+    augmented-matrix construction (the same as ``control.c2d(..., 'zoh')``).
+    """
+    A, B, Bd, _ = motor.matrices()
+    M = np.zeros((5, 5))
+    M[:3, :3] = A
+    M[:3, 3] = B
+    M[:3, 4] = Bd
+    E = expm(M * dt)
+    return E[:3, :3], E[:3, 3], E[:3, 4]
+
+
+def _positive_float(name: str, v) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a real number, got {v!r}")
+    v = float(v)
+    if not math.isfinite(v) or v <= 0:
+        raise ValueError(f"{name} must be finite and > 0, got {v!r}")
+    return v
+
+
+def _plants(plants) -> list[DCMotor] | DCMotor:
+    if isinstance(plants, DCMotor):
+        return plants
+    try:
+        seq = list(plants)
+    except TypeError:
+        raise TypeError(
+            f"plants must be a DCMotor or a sequence of DCMotor, got {plants!r}"
+        ) from None
+    if not seq:
+        raise ValueError("plants must not be empty")
+    for i, p in enumerate(seq):
+        if not isinstance(p, DCMotor):
+            raise TypeError(f"plants[{i}] must be a DCMotor, got {type(p).__name__}")
+    return seq
+
+
+def _reference(reference, t: np.ndarray, n: int | None) -> np.ndarray:
+    """The reference as a (T, n) float array (n inferred when None)."""
+    T = t.size
+    if callable(reference):
+        first = np.atleast_1d(np.asarray(reference(float(t[0])), dtype=float))
+        if first.ndim != 1:
+            raise ValueError(f"reference(t) must return a scalar or (n,), got shape {first.shape}")
+        m = first.size if n is None else n
+        if first.size not in (1, m):
+            raise ValueError(f"reference(t) must return a scalar or ({m},), got {first.size}")
+        R = np.empty((T, m))
+        R[0] = first
+        for k in range(1, T):
+            v = np.asarray(reference(float(t[k])), dtype=float)
+            if v.shape not in ((), (1,), (m,)):
+                raise ValueError(f"reference(t) changed shape to {v.shape} at t={t[k]:g}")
+            R[k] = v
+    else:
+        a = np.asarray(reference, dtype=float)
+        if a.ndim <= 1:
+            a = np.atleast_1d(a)
+            m = a.size if n is None else n
+            if a.size not in (1, m):
+                raise ValueError(f"reference must have shape ({m},), got {a.shape}")
+            R = np.broadcast_to(a, (T, m)).copy()
+        elif a.ndim == 2:
+            m = a.shape[1] if n is None else n
+            if a.shape[0] != T or a.shape[1] not in (1, m):
+                raise ValueError(
+                    f"reference samples must have shape ({T}, {m}) for t_end/dt, got {a.shape}"
+                )
+            R = np.broadcast_to(a, (T, m)).copy()
+        else:
+            raise ValueError(f"reference must be (n,), (T, n) or callable, got shape {a.shape}")
+    if not np.all(np.isfinite(R)):
+        raise ValueError("reference contains NaN or inf")
+    return R
+
+
+def _per_joint(name: str, v, n: int) -> np.ndarray:
+    a = np.asarray(v, dtype=float)
+    if a.ndim == 0:
+        a = np.full(n, float(a))
+    if a.shape != (n,):
+        raise ValueError(f"{name} must be a scalar or shape ({n},), got {a.shape}")
+    return a
+
+
+def simulate(
+    plants: DCMotor | Sequence[DCMotor],
+    controller,
+    reference,
+    *,
+    t_end: float,
+    dt: float = 1e-3,
+    loads: Sequence[LoadStep] = (),
+    u_limit=None,
+    feedforward=None,
+    theta0=None,
+) -> SimResult:
+    """Run the sampled closed loop of n joints (design.md section 3).
+
+    Parameters
+    ----------
+    plants : DCMotor or sequence of n DCMotor
+        One motor is used for every joint.
+    controller : object
+        ``reset(n)`` and ``step(r, y, dt) -> u`` (volts, (n,)); optional
+        ``telemetry() -> dict[str, (n,)]``, recorded after every step.
+    reference : array (n,), array (T, n), or callable ``t -> (n,)``
+        Target joint angles, rad. Samples must have ``T = round(t_end/dt) + 1`` rows.
+    t_end : float
+        Final time, s (> 0).
+    dt : float
+        Sample time, s (> 0).
+    loads : sequence of LoadStep
+        Load-torque steps (joint side, through ``1/gr``).
+    u_limit : float or (n,), optional
+        Symmetric voltage limit applied after controller and feedforward.
+    feedforward : object, optional
+        ``reset(n)`` and ``step(d, dt) -> volts (n,)`` given the load torque ``d``;
+        added to the controller output before the limit (eqs. 3.16-3.19).
+    theta0 : float or (n,), optional
+        Initial joint angles, rad (default 0: the home pose). Current and speed start at 0.
+
+    Returns
+    -------
+    SimResult
+
+    Raises
+    ------
+    ValueError, TypeError
+        On bad ``dt``, ``t_end``, ``reference``, ``plants``, ``loads``, ``u_limit``,
+        ``theta0``, or a controller output of the wrong shape.
+    """
+    dt = _positive_float("dt", dt)
+    t_end = _positive_float("t_end", t_end)
+    N = int(round(t_end / dt))
+    if N < 1:
+        raise ValueError(f"t_end must be at least one sample (dt={dt:g}), got {t_end!r}")
+    if N > 50_000_000:
+        raise ValueError(f"t_end/dt = {N} samples is too many")
+    t = np.arange(N + 1) * dt
+    T = N + 1
+
+    pl = _plants(plants)
+    n = None if isinstance(pl, DCMotor) else len(pl)
+    R = _reference(reference, t, n)
+    n = R.shape[1]
+    motors = [pl] * n if isinstance(pl, DCMotor) else pl
+
+    # exact ZOH per distinct motor, assembled block-diagonally on the flat state
+    # x = [i_a0, theta0, omega0, i_a1, theta1, omega1, ...] (one 3n x 3n product per
+    # sample moves all joints; for n <= ~20 this beats a batched einsum here).
+    cache: dict[DCMotor, tuple] = {}
+    for m in motors:
+        if m not in cache:
+            cache[m] = discretize(m, dt)
+    Ad = np.zeros((3 * n, 3 * n))
+    Bv = np.zeros((3 * n, n))
+    Bw = np.zeros((3 * n, n))
+    for j, m in enumerate(motors):
+        a, bv, bw = cache[m]
+        Ad[3 * j:3 * j + 3, 3 * j:3 * j + 3] = a
+        Bv[3 * j:3 * j + 3, j] = bv
+        Bw[3 * j:3 * j + 3, j] = bw
+
+    # load torque per sample
+    D = np.zeros((T, n))
+    for j, ld in enumerate(loads):
+        if not isinstance(ld, LoadStep):
+            raise TypeError(f"loads[{j}] must be a LoadStep, got {type(ld).__name__}")
+        if ld.joint is not None and not (0 <= ld.joint < n):
+            raise ValueError(f"loads[{j}].joint must be in 0..{n - 1} or None, got {ld.joint}")
+        k0 = int(math.ceil(ld.time / dt - 1e-9))
+        if k0 < T:
+            if ld.joint is None:
+                D[k0:] += ld.torque
+            else:
+                D[k0:, ld.joint] += ld.torque
+    WD = D @ Bw.T  # (T, 3n): the load's contribution to x_{k+1}
+
+    ulim = None
+    if u_limit is not None:
+        ulim = _per_joint("u_limit", u_limit, n)
+        if not np.all(np.isfinite(ulim)) or np.any(ulim <= 0):
+            raise ValueError(f"u_limit must be finite and > 0, got {u_limit!r}")
+        nlim = -ulim
+    x = np.zeros(3 * n)
+    if theta0 is not None:
+        th0 = _per_joint("theta0", theta0, n)
+        if not np.all(np.isfinite(th0)):
+            raise ValueError("theta0 contains NaN or inf")
+        x[1::3] = th0
+
+    X = np.empty((T, 3 * n))
+    U = np.empty((T, n))
+    extra: dict[str, np.ndarray] = {}
+    UFF = np.empty((T, n)) if feedforward is not None else None
+    telemetry = getattr(controller, "telemetry", None)
+
+    controller.reset(n)
+    if feedforward is not None:
+        feedforward.reset(n)
+
+    L2 = DIVERGENCE_LIMIT_RAD**2
+    adot, bdot = Ad.dot, Bv.dot
+    step = controller.step
+    stable, reason, last = True, "", T
+    for k in range(T):
+        X[k] = x
+        y = x[1::3]  # a view of this sample's state (x is rebound, never written in place)
+        u = step(R[k], y, dt)
+        if type(u) is not np.ndarray or u.shape != (n,) or u.dtype != np.float64:
+            u = np.asarray(u, dtype=float)
+            if u.shape != (n,):
+                if u.size != 1:
+                    raise ValueError(f"controller.step must return shape ({n},), got {u.shape}")
+                u = np.full(n, float(u.reshape(-1)[0]))
+        if telemetry is not None:
+            for key, val in telemetry().items():
+                arr = extra.get(key)
+                if arr is None:
+                    arr = extra[key] = np.full((T, n), np.nan)
+                arr[k] = val
+        if feedforward is not None:
+            uff = np.broadcast_to(np.asarray(feedforward.step(D[k].copy(), dt), dtype=float), (n,))
+            UFF[k] = uff
+            u = u + uff
+        if ulim is not None:
+            u = np.minimum(np.maximum(u, nlim), ulim)
+        U[k] = u
+        x = adot(x) + bdot(u) + WD[k]
+        th = x[1::3]
+        if not th.dot(th) <= L2:  # also catches NaN/inf (from the controller or the state)
+            stable = False
+            if not np.all(np.isfinite(u)):
+                reason, last = f"non-finite controller voltage at t={t[k]:.6g} s", k
+            else:
+                reason, last = (f"diverged: |theta| > {DIVERGENCE_LIMIT_RAD:g} rad at "
+                                f"t={t[k] + dt:.6g} s"), k + 1
+            if last >= T:  # diverged after the last sample: the record itself is fine
+                stable, reason, last = True, "", T
+            break
+
+    X = X.reshape(T, n, 3)
+    sl = slice(0, last)
+    theta = X[sl, :, 1]
+    ex = {key: val[sl] for key, val in extra.items()}
+    if UFF is not None:
+        ex["u_ff"] = UFF[sl]
+    return SimResult(
+        t=t[sl], r=R[sl], theta=theta, omega=X[sl, :, 2], i_a=X[sl, :, 0], u=U[sl],
+        e=R[sl] - theta, extra=ex, stable=stable, reason=reason, d=D[sl], dt=dt,
+    )
