@@ -1,0 +1,143 @@
+"""Defuzzification (thesis Sec. 4.3.4 and Appendix C.2), vectorised.
+
+Five methods on a sampled fuzzy set ``mfx`` over a universe ``x``:
+centroid (eq. C.1 / eq. 4.24), bisector, mean of maximum (eq. C.2),
+smallest of maximum and largest of maximum. The sampled set is read as the
+piecewise-linear curve through its samples -- the same reading as
+``skfuzzy.defuzz`` -- so the centroid and the bisector are exact for that
+curve. Unlike ``skfuzzy.defuzz`` these work on a stack of sets at once
+(``mfx`` of shape ``(..., N)``), and an empty set (all zeros) is either an
+error (``empty=None``) or replaced by a value you choose.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["METHODS", "defuzz", "centroid", "bisector", "mom", "som", "lom", "segment_moments"]
+
+
+def _prep(x, mfx):
+    x = np.asarray(x, dtype=float)
+    mfx = np.asarray(mfx, dtype=float)
+    if x.ndim != 1 or x.size < 1:
+        raise ValueError(f"universe x must be a non-empty 1-D array, got shape {x.shape}")
+    if mfx.shape[-1:] != x.shape:
+        raise ValueError(f"mfx last axis {mfx.shape} does not match universe {x.shape}")
+    if x.size > 1 and np.any(np.diff(x) < 0):
+        raise ValueError("universe x must be sorted ascending")
+    if np.isnan(mfx).any():
+        raise ValueError("mfx contains NaN")
+    return x, mfx
+
+
+def segment_moments(x, mfx):
+    """Area and first moment of the piecewise-linear set, per segment.
+
+    Returns ``(area, moment)`` of shape ``(..., N-1)``: for the trapezoid
+    between ``(x0, y0)`` and ``(x1, y1)``, ``area = dx (y0 + y1) / 2`` and
+    ``moment = dx (y0 (2 x0 + x1) + y1 (x0 + 2 x1)) / 6``.
+    """
+    x0, x1 = x[:-1], x[1:]
+    y0, y1 = mfx[..., :-1], mfx[..., 1:]
+    dx = x1 - x0
+    area = 0.5 * dx * (y0 + y1)
+    moment = dx / 6.0 * (y0 * (2 * x0 + x1) + y1 * (x0 + 2 * x1))
+    return area, moment
+
+
+def _fill(value, empty, ok, name):
+    if np.all(ok):
+        return value
+    if empty is None:
+        raise ValueError(f"{name}: the fuzzy set is empty (all memberships zero)")
+    return np.where(ok, value, empty)
+
+
+def centroid(x, mfx, empty=None):
+    """Centre of area, eq. (C.1) / (4.24): ``int mu x dx / int mu dx``."""
+    x, mfx = _prep(x, mfx)
+    if x.size == 1:
+        ok = mfx[..., 0] > 0
+        return _fill(np.broadcast_to(x[0], ok.shape) * 1.0, empty, ok, "centroid")
+    area, moment = segment_moments(x, mfx)
+    A = area.sum(-1)
+    ok = A > 0
+    val = moment.sum(-1) / np.where(ok, A, 1.0)
+    return _fill(val, empty, ok, "centroid")
+
+
+def bisector(x, mfx, empty=None):
+    """Bisector of area: the ``x`` splitting the area under the set in two halves."""
+    x, mfx = _prep(x, mfx)
+    if x.size == 1:
+        ok = mfx[..., 0] > 0
+        return _fill(np.broadcast_to(x[0], ok.shape) * 1.0, empty, ok, "bisector")
+    area, _ = segment_moments(x, mfx)
+    cum = np.cumsum(area, axis=-1)
+    A = cum[..., -1]
+    ok = A > 0
+    half = 0.5 * A
+    k = np.argmax(cum >= half[..., None], axis=-1)  # first segment reaching half
+    prev = np.take_along_axis(cum, np.maximum(k - 1, 0)[..., None], -1)[..., 0]
+    before = np.where(k > 0, prev, 0.0)
+    sub = half - before
+    x0, dx = x[:-1][k], np.diff(x)[k]
+    y0 = np.take_along_axis(mfx, k[..., None], -1)[..., 0]
+    y1 = np.take_along_axis(mfx, (k + 1)[..., None], -1)[..., 0]
+    m = (y1 - y0) / dx
+    flat = np.abs(m) < 1e-300
+    root = np.sqrt(np.maximum(y0 * y0 + 2.0 * m * sub, 0.0))
+    d_slope = np.where(flat, 0.0, (root - y0) / np.where(flat, 1.0, m))
+    d_flat = sub / np.where(y0 > 0, y0, 1.0)
+    val = x0 + np.where(flat, d_flat, d_slope)
+    return _fill(val, empty, ok, "bisector")
+
+
+def _max_mask(mfx):
+    mx = mfx.max(-1, keepdims=True)
+    return mfx == mx, mx[..., 0] > 0
+
+
+def mom(x, mfx, empty=None):
+    """Mean of maximum, eq. (C.2): mean of the ``x`` where the set is highest."""
+    x, mfx = _prep(x, mfx)
+    mask, ok = _max_mask(mfx)
+    val = (mask * x).sum(-1) / mask.sum(-1)
+    return _fill(val, empty, ok, "mom")
+
+
+def som(x, mfx, empty=None):
+    """Smallest of maximum."""
+    x, mfx = _prep(x, mfx)
+    mask, ok = _max_mask(mfx)
+    return _fill(np.where(mask, x, np.inf).min(-1), empty, ok, "som")
+
+
+def lom(x, mfx, empty=None):
+    """Largest of maximum."""
+    x, mfx = _prep(x, mfx)
+    mask, ok = _max_mask(mfx)
+    return _fill(np.where(mask, x, -np.inf).max(-1), empty, ok, "lom")
+
+
+METHODS = {"centroid": centroid, "bisector": bisector, "mom": mom, "som": som, "lom": lom}
+
+
+def defuzz(x, mfx, method="centroid", empty=None):
+    """Defuzzify ``mfx`` (shape ``(..., N)``) over universe ``x`` (``N``,).
+
+    Parameters
+    ----------
+    method : {"centroid", "bisector", "mom", "som", "lom"}
+        Appendix C.2's five methods.
+    empty : float or array or None
+        Value returned where the set is empty; ``None`` raises ValueError.
+    """
+    try:
+        fn = METHODS[method]
+    except KeyError:
+        raise ValueError(
+            f"defuzz method must be one of {sorted(METHODS)}, got {method!r}"
+        ) from None
+    return fn(x, mfx, empty=empty)
