@@ -1,0 +1,221 @@
+"""Feedforward rejection of a measured load torque (thesis §3.3, eqs. 3.14-3.19).
+
+What this module holds
+----------------------
+* :func:`gcd_tf` -- the thesis's compensator ``G_cd`` of eq. (3.19) for a
+  motor and a PID, as a python-control TF (with the gear ratio the thesis
+  leaves out).
+* :func:`ideal_feedforward_tf` -- ``G_cd G_c = G_d / G_p = (La s + Ra)/(gr Kt)``
+  (eq. 3.18), the voltage that cancels the load exactly in the continuous model.
+* :class:`LoadFeedforward` -- a discrete realisation of that voltage for the
+  engine's feedforward hook (``reset(n)``, ``step(d, dt) -> volts``).
+* :class:`ThesisFeedforward` -- the structure of Figs. 3.10/3.11 taken
+  literally: ``d`` filtered by ``G_cd`` (eq. 3.19, discretised) and passed
+  through a copy of the loop's PID; by linearity this is what subtracting
+  ``G_cd d`` from the error (eq. 3.16) does to the voltage.
+
+Signs. In :mod:`lynxlab.motor` the load ``d`` (joint side) adds ``d/gr`` to the
+motor torque balance.  Cancelling it needs the armature current ``-d/(gr Kt)``,
+i.e. the voltage ``-(La s + Ra) d / (gr Kt)`` (the back-EMF term is not needed:
+if the cancellation is perfect the speed does not change).  Eq. (3.16) puts
+the minus sign in the error: ``e = r - y - G_cd d``.
+
+Realisation. ``(La s + Ra)`` is improper: a load *step* asks for a voltage
+impulse ``La/(gr Kt)`` times the step (the current must jump).  A sampled
+controller cannot give an impulse; :class:`LoadFeedforward` uses the backward
+difference ``La (d_k - d_{k-1}) / dt`` (optionally low-pass filtered with
+``Tf``), i.e. a one-sample pulse with the impulse's area.  Because the current
+then still needs a fraction of a sample to build up, a small residual deviation
+remains; its size is set by ``dt`` and ``La/Ra``.  Eq. (3.19)'s ``G_cd`` on
+its own is biproper when ``Kd > 0`` (``(La s^2 + Ra s)/(Kt (Kd s^2 + Kp s +
+Ki))``) and is discretised with the backward difference like the PID; with
+``Kd = 0`` it is improper and :class:`ThesisFeedforward` refuses it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .motor import DCMotor
+
+__all__ = ["gcd_tf", "ideal_feedforward_tf", "LoadFeedforward", "ThesisFeedforward"]
+
+
+def _motors(motors) -> list[DCMotor]:
+    if isinstance(motors, DCMotor):
+        return [motors]
+    seq = list(motors)
+    if not seq:
+        raise ValueError("motors must not be empty")
+    for i, m in enumerate(seq):
+        if not isinstance(m, DCMotor):
+            raise TypeError(f"motors[{i}] must be a DCMotor, got {type(m).__name__}")
+    return seq
+
+
+def gcd_tf(motor: DCMotor, Kp: float, Ki: float, Kd: float):
+    """Eq. (3.19): ``G_cd = (La s^2 + Ra s) / (gr Kt (Kd s^2 + Kp s + Ki))``.
+
+    The thesis prints it without ``gr`` (its motor has ``gr = 1``).  Derived
+    from eq. (3.18), ``G_cd G_c = G_d/G_p``, with ``G_c`` the ideal parallel PID
+    (3.4) and ``G_d/G_p = (La s + Ra)/(gr Kt)`` from eqs. (2.23)-(2.24).
+    """
+    import control
+
+    for name, v in (("Kp", Kp), ("Ki", Ki), ("Kd", Kd)):
+        if not math.isfinite(float(v)):
+            raise ValueError(f"{name} must be finite, got {v!r}")
+    if Kd == 0 and Kp == 0 and Ki == 0:
+        raise ValueError("the PID gains are all zero: G_cd = G_d/(G_p G_c) does not exist")
+    c = motor.gr * motor.Kt
+    return control.tf([motor.La, motor.Ra, 0.0], [c * Kd, c * Kp, c * Ki])
+
+
+def ideal_feedforward_tf(motor: DCMotor):
+    """``G_d/G_p = (La s + Ra)/(gr Kt)`` (eq. 3.18): improper; for analysis in TF algebra only."""
+    import control
+
+    return control.tf([motor.La / (motor.gr * motor.Kt), motor.Ra / (motor.gr * motor.Kt)], [1.0])
+
+
+class LoadFeedforward:
+    """Discrete ``u_ff = -(Ra d + La d') / (gr Kt)`` for the engine's feedforward hook.
+
+    Parameters
+    ----------
+    motors : DCMotor or sequence of n DCMotor
+        The joint models the compensator is designed from (eq. 3.18 needs the
+        plant: "the efficiency ... depends on the high precision of the G_p
+        parameters").  A single motor is broadcast to every joint.
+    Tf : float, default 0
+        Optional first-order filter on the derivative, s (``>= 0``); 0 is the
+        plain backward difference (a one-sample pulse for a step).
+    gain : float, default 1
+        Scale of the compensation (1 = the model's value; < 1 to study an
+        under-estimated load sensor, for example).
+    """
+
+    def __init__(self, motors, *, Tf: float = 0.0, gain: float = 1.0):
+        self.motors = _motors(motors)
+        Tf = float(Tf)
+        if not math.isfinite(Tf) or Tf < 0:
+            raise ValueError(f"Tf must be a finite number >= 0 (seconds), got {Tf!r}")
+        gain = float(gain)
+        if not math.isfinite(gain):
+            raise ValueError(f"gain must be finite, got {gain!r}")
+        self.Tf, self.gain = Tf, gain
+        self.reset(len(self.motors))
+
+    def reset(self, n: int) -> None:
+        ms = self.motors
+        if len(ms) == 1:
+            ms = ms * n
+        if len(ms) != n:
+            raise ValueError(
+                f"LoadFeedforward has {len(self.motors)} motors but was reset for n={n}")
+        self._cR = np.array([-m.Ra / (m.gr * m.Kt) for m in ms]) * self.gain
+        self._cL = np.array([-m.La / (m.gr * m.Kt) for m in ms]) * self.gain
+        self._d_prev = np.zeros(n)
+        self._f = np.zeros(n)
+
+    def step(self, d, dt) -> np.ndarray:
+        """Volts (n,) for the measured load torque ``d`` (n,) held over this sample."""
+        if not dt > 0:
+            raise ValueError(f"dt must be > 0 (seconds), got {dt!r}")
+        d = np.asarray(d, dtype=float)
+        self._f = (self.Tf * self._f + (d - self._d_prev)) / (self.Tf + dt)
+        self._d_prev = d
+        return self._cR * d + self._cL * self._f
+
+
+class ThesisFeedforward:
+    """Figs. 3.10/3.11 literally: ``d -> G_cd (eq. 3.19) -> PID -> -u_ff``.
+
+    The loop PID is linear (no output limit), so
+    ``PID(r - y - G_cd d) = PID(r - y) - PID(G_cd d)``; this object computes the
+    second term with its own copy of the PID (same gains and derivative
+    filter), and the engine adds it to the loop's output.  With the filtered
+    PID of :class:`lynxlab.pid.PID` the product ``G_cd G_c`` is *not* exactly
+    ``(La s + Ra)/(gr Kt)`` (eq. 3.19 assumes the ideal PID), which leaves a
+    residual; compare :class:`LoadFeedforward`.
+
+    Parameters
+    ----------
+    motors : DCMotor or sequence of n
+    Kp, Ki, Kd : float or (n,)
+        The loop PID's gains (``Kd > 0``: eq. 3.19 is then proper).
+    Tf : float
+        The loop PID's derivative filter, s.
+    """
+
+    def __init__(self, motors, Kp, Ki, Kd, *, Tf: float | None = None):
+        from .pid import DEFAULT_TF, PID
+
+        self.motors = _motors(motors)
+        self.Kp, self.Ki, self.Kd = (np.atleast_1d(np.asarray(g, float)) for g in (Kp, Ki, Kd))
+        for name in ("Kp", "Ki", "Kd"):
+            a = getattr(self, name)
+            if not np.all(np.isfinite(a)):
+                raise ValueError(f"{name} must be finite, got {a!r}")
+        if np.any(self.Kd <= 0):
+            raise ValueError("Kd must be > 0: with Kd = 0 eq. (3.19) is improper")
+        self.Tf = DEFAULT_TF if Tf is None else float(Tf)
+        self._pid = PID(self.Kp, self.Ki, self.Kd, Tf=self.Tf)
+        self._PID = PID
+        self._dt = None
+        self.reset(len(self.motors))
+
+    def _design(self, n, dt):
+        """Backward-difference coefficients of G_cd per joint (same as the PID's)."""
+        ms = self.motors * n if len(self.motors) == 1 else self.motors
+        kp = np.broadcast_to(self.Kp, (n,))
+        ki = np.broadcast_to(self.Ki, (n,))
+        kd = np.broadcast_to(self.Kd, (n,))
+        b = np.zeros((n, 3))
+        a = np.zeros((n, 3))
+        for j, m in enumerate(ms):
+            # s -> (1 - z^-1)/dt in (La s^2 + Ra s) / (c (Kd s^2 + Kp s + Ki)), c = gr Kt
+            c = m.gr * m.Kt
+            num = np.array([m.La, m.Ra, 0.0])
+            den = c * np.array([kd[j], kp[j], ki[j]])
+            b[j] = _bd_poly(num, dt)
+            a[j] = _bd_poly(den, dt)
+        b /= a[:, :1]
+        a /= a[:, :1]
+        return b, a
+
+    def reset(self, n: int) -> None:
+        if len(self.motors) not in (1, n):
+            raise ValueError(
+                f"ThesisFeedforward has {len(self.motors)} motors but was reset for n={n}")
+        self.n = n
+        self._pid = self._PID(np.broadcast_to(self.Kp, (n,)).copy(),
+                              np.broadcast_to(self.Ki, (n,)).copy(),
+                              np.broadcast_to(self.Kd, (n,)).copy(), Tf=self.Tf)
+        self._pid.reset(n)
+        self._z = np.zeros((n, 2))  # direct-form-II-transposed state of G_cd
+        self._dt = None
+
+    def step(self, d, dt) -> np.ndarray:
+        if not dt > 0:
+            raise ValueError(f"dt must be > 0 (seconds), got {dt!r}")
+        if self._dt != dt:
+            self._b, self._a = self._design(self.n, dt)
+            self._dt = dt
+        d = np.asarray(d, dtype=float)
+        b, a, z = self._b, self._a, self._z
+        w = b[:, 0] * d + z[:, 0]
+        z0 = b[:, 1] * d - a[:, 1] * w + z[:, 1]
+        z1 = b[:, 2] * d - a[:, 2] * w
+        self._z = np.stack([z0, z1], axis=1)
+        # the error gets -w (eq. 3.16), so the PID adds PID(-w): r=0, y=w
+        return self._pid.step(np.zeros_like(w), w, dt)
+
+
+def _bd_poly(c, dt):
+    """Coefficients in z^-1 of ``c0 s^2 + c1 s + c2`` with ``s = (1 - z^-1)/dt``."""
+    c0, c1, c2 = c
+    # s^2 = (1 - 2 z^-1 + z^-2)/dt^2 ; s = (1 - z^-1)/dt
+    return np.array([c0 / dt**2 + c1 / dt + c2, -2 * c0 / dt**2 - c1 / dt, c0 / dt**2])

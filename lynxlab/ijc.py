@@ -1,0 +1,142 @@
+"""Independent joint control of the Lynx6 (thesis §3.4 and Chapter 6).
+
+What this module holds
+----------------------
+* :func:`run_ijc` -- the Chapter 6 test move: every joint from the home pose
+  to :data:`lynxlab.thesis.DESIRED_DEG` at once, one controller per joint
+  (any controller of the course's protocol), optional load steps and
+  feedforward, on the engine of :mod:`lynxlab.simulate`.
+* :func:`ijc_metrics` -- :class:`lynxlab.metrics.StepMetrics` per joint.
+* :func:`thesis_pid_gains` -- the PID gains the course uses for each joint and
+  how they were obtained (:class:`IJCGains`).
+* :func:`thesis_pid` -- a :class:`lynxlab.pid.PID` with those gains.
+
+Independent joint control treats each joint as its own SISO loop: the coupling
+torques between links are ignored (they would enter as load torques), which is
+what Figs. 3.12-3.16 and D.1 build in SIMULINK.
+
+Where the per-joint gains come from
+-----------------------------------
+The thesis prints one PID design (Appendix B, for the Table 2.2 motor:
+``Kp = 14, Ki = 1.4, Kd = 0.16``) and no gains for the individual joints of
+Table 6.3.  The course therefore applies the *same procedure* (Appendix B's
+root-locus design, 10 % overshoot, design point 1.5x further out on the
+damping line, PI zero at 0.1) to every joint's motor model, so the gains are
+computed, not picked.  For joints 1-4 (Table 2.2 model) this gives Appendix
+B's design; for joint 5 (eq. 6.1) a different one.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import thesis
+from .motor import LYNX6_MOTORS, DCMotor
+
+__all__ = ["IJCGains", "thesis_pid_gains", "thesis_pid", "run_ijc", "ijc_metrics",
+           "JOINT_NAMES"]
+
+#: Joint names of Table 6.1 (the gripper is not a DH joint and is not controlled here).
+JOINT_NAMES = tuple(name for name, _ in thesis.TABLE_6_1[:5])
+
+
+@dataclass(frozen=True)
+class IJCGains:
+    """Per-joint PID gains and their provenance.
+
+    ``Kp``, ``Ki``, ``Kd`` are arrays (n,); ``designs`` the per-joint
+    :class:`lynxlab.tuning.RootLocusDesign`; ``method`` a sentence for the book.
+    """
+
+    Kp: np.ndarray
+    Ki: np.ndarray
+    Kd: np.ndarray
+    designs: tuple
+    method: str
+
+    def rows(self):
+        """``(joint, Kp, Ki, Kd)`` rows for a table."""
+        return [(JOINT_NAMES[j] if j < len(JOINT_NAMES) else f"joint {j + 1}",
+                 float(self.Kp[j]), float(self.Ki[j]), float(self.Kd[j]))
+                for j in range(len(self.Kp))]
+
+
+@functools.lru_cache(maxsize=16)
+def _design_cached(motors: tuple, os_pct: float, speedup: float, pi_zero: float):
+    from .tuning import root_locus_design
+
+    return tuple(root_locus_design(m.tf(), os_pct=os_pct, speedup=speedup, pi_zero=pi_zero)
+                 for m in motors)
+
+
+def thesis_pid_gains(motors=LYNX6_MOTORS, *, os_pct: float | None = None,
+                     speedup: float = 1.5, pi_zero: float | None = None) -> IJCGains:
+    """The course's PID gains for each joint: Appendix B's root-locus design per motor.
+
+    Parameters
+    ----------
+    motors : sequence of DCMotor
+        One per joint (default :data:`lynxlab.motor.LYNX6_MOTORS`).
+    os_pct, speedup, pi_zero
+        Appendix B's design choices (defaults: the thesis's 10 % and PI zero
+        0.1 from :data:`lynxlab.thesis.APPENDIX_B`; speed-up 1.5, inferred from
+        Table B.1).
+    """
+    if isinstance(motors, DCMotor):
+        motors = (motors,)
+    motors = tuple(motors)
+    for i, m in enumerate(motors):
+        if not isinstance(m, DCMotor):
+            raise TypeError(f"motors[{i}] must be a DCMotor, got {type(m).__name__}")
+    os_pct = thesis.APPENDIX_B["spec_overshoot_pct"] if os_pct is None else float(os_pct)
+    pi_zero = -thesis.APPENDIX_B["pi_zero"] if pi_zero is None else float(pi_zero)
+    designs = _design_cached(motors, os_pct, float(speedup), pi_zero)
+    return IJCGains(
+        np.array([d.Kp for d in designs]), np.array([d.Ki for d in designs]),
+        np.array([d.Kd for d in designs]), designs,
+        f"Appendix B root-locus design on each joint's motor TF ({os_pct:g} % overshoot, "
+        f"design point {speedup:g}x the uncompensated dominant pole, PI zero at -{pi_zero:g})",
+    )
+
+
+def thesis_pid(motors=LYNX6_MOTORS, **pid_kwargs):
+    """A :class:`lynxlab.pid.PID` with :func:`thesis_pid_gains` (keyword args go to PID)."""
+    from .pid import PID
+
+    g = thesis_pid_gains(motors)
+    return PID(g.Kp, g.Ki, g.Kd, **pid_kwargs)
+
+
+def run_ijc(controller, motors=LYNX6_MOTORS, target_deg=thesis.DESIRED_DEG, t_end: float = 3.0,
+            dt: float = 1e-3, loads=(), feedforward=None, u_limit=None):
+    """Home (:data:`lynxlab.thesis.HOME_DEG`) -> ``target_deg`` on all joints at once.
+
+    ``u_limit=None`` by default: the thesis's SIMULINK model (Figs. 3.13-3.16)
+    limits the *angle* inputs, not the motor voltage.  Returns the engine's
+    :class:`lynxlab.simulate.SimResult` (angles in rad).
+    """
+    from .simulate import simulate
+
+    motors = (motors,) if isinstance(motors, DCMotor) else tuple(motors)
+    target = np.asarray(target_deg, dtype=float)
+    if target.ndim != 1 or target.size != len(motors):
+        raise ValueError(f"target_deg must have one angle per motor ({len(motors)}), "
+                         f"got shape {target.shape}")
+    if not np.all(np.isfinite(target)):
+        raise ValueError("target_deg contains NaN or inf")
+    home = np.deg2rad(np.asarray(thesis.HOME_DEG[: len(motors)], dtype=float))
+    return simulate(list(motors), controller, np.deg2rad(target), t_end=t_end, dt=dt,
+                    loads=loads, u_limit=u_limit, feedforward=feedforward,
+                    theta0=home if np.any(home) else None)
+
+
+def ijc_metrics(result) -> list:
+    """:func:`lynxlab.metrics.step_metrics` for each joint of a :func:`run_ijc` result."""
+    from .metrics import step_metrics
+
+    return [step_metrics(result.t, result.theta[:, j], result.r[-1, j], result.theta[0, j],
+                         stable=result.stable, reason=result.reason)
+            for j in range(result.theta.shape[1])]

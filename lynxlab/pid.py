@@ -1,0 +1,356 @@
+"""PID controllers: the three textbook forms and a discrete PID for the engine.
+
+What this module holds
+----------------------
+* The parallel, ideal and series forms of the thesis (eqs. 3.4-3.6) as small
+  frozen dataclasses, with exact conversions between them.
+* :func:`pid_tf` -- the continuous controller as a python-control transfer
+  function, for analysis (root locus, margins, closed-loop poles).
+* :class:`PID` -- the discrete controller that the closed-loop engine
+  (:func:`lynxlab.simulate.simulate`) calls once per sample. It follows the
+  controller protocol of the course: ``reset(n)`` and ``step(r, y, dt) -> u``.
+
+Discretisation of :class:`PID`
+------------------------------
+With ``e_k = r_k - y_k`` and sample time ``dt`` the controller output is
+
+    u_k = Kp e_k + I_k + Kd * f_k
+
+* Integral (backward Euler): ``I_k = I_{k-1} + Ki dt e_k``.  The state stores
+  the *integrated product* ``Ki e`` (not ``int e``), so changing ``Ki`` from one
+  sample to the next (the fuzzy supervisor does) does not make the output jump.
+* Derivative with a first-order filter ``s / (Tf s + 1)`` (backward Euler):
+  ``f_k = (Tf f_{k-1} + e_k - e_{k-1}) / (Tf + dt)``.  ``Tf = 0`` is the raw
+  backward difference.  The filter is stable for every ``Tf >= 0`` and
+  ``dt > 0``.  After ``reset`` the previous error is 0, exactly like a
+  continuous transfer function started from rest, so a reference step gives a
+  derivative "kick" of ``Kd / (Tf + dt)`` times the step (the same as the
+  continuous filtered PID; ``Tf`` bounds it).
+* Anti-windup, only active when ``u_limit`` is given (the controller then
+  saturates its own output to ``[-u_limit, u_limit]``):
+
+  - ``"clamp"`` (default; conditional integration): the integral is not
+    advanced on a sample where the unsaturated output is beyond the limit
+    *and* the error would push it further out.
+  - ``"backcalc"`` (back-calculation): ``I_k += (dt / Tt) (u_sat - u_unsat)``
+    with tracking time ``Tt`` (default ``sqrt(Ti Td)`` or ``Ti``, see
+    :class:`PID`).
+  - ``"none"``: the integrator winds up freely (for demonstrations).
+
+Gains are scalars or arrays of shape ``(n,)`` (one per joint).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "ParallelPID",
+    "IdealPID",
+    "SeriesPID",
+    "parallel_to_ideal",
+    "ideal_to_parallel",
+    "parallel_to_series",
+    "series_to_parallel",
+    "pid_tf",
+    "PID",
+    "DEFAULT_TF",
+    "ANTIWINDUP",
+]
+
+#: Default derivative filter time constant, s: a filter pole at 1000 rad/s, far above
+#: the 40-50 rad/s closed-loop poles of the arm's joints (Simulink's PID block default
+#: N = 100 1/s, Tf = 0.01 s, adds about 5 points of overshoot to Appendix B's design).
+DEFAULT_TF = 1e-3
+#: Anti-windup schemes understood by :class:`PID`.
+ANTIWINDUP = ("clamp", "backcalc", "none")
+
+
+def _finite(name: str, value, *, nonneg: bool = False) -> np.ndarray:
+    """``value`` as a float array; ValueError naming ``name`` if not finite."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be a real number or array of reals, got {value!r}") from exc
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite (no NaN or inf), got {value!r}")
+    if nonneg and np.any(arr < 0):
+        raise ValueError(f"{name} must be >= 0, got {value!r}")
+    return arr
+
+
+def _scalar(name: str, value, *, nonneg: bool = False, positive: bool = False) -> float:
+    arr = _finite(name, value, nonneg=nonneg)
+    if arr.ndim != 0:
+        raise ValueError(f"{name} must be a scalar, got shape {arr.shape}")
+    if positive and not arr > 0:
+        raise ValueError(f"{name} must be > 0, got {value!r}")
+    return float(arr)
+
+
+# --------------------------------------------------------------------------
+# The three forms (eqs. 3.4-3.6)
+# --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ParallelPID:
+    """Parallel form ``Kp + Ki/s + Kd s`` (thesis eq. 3.4)."""
+
+    Kp: float
+    Ki: float = 0.0
+    Kd: float = 0.0
+
+    def __post_init__(self):
+        for n in ("Kp", "Ki", "Kd"):
+            object.__setattr__(self, n, _scalar(n, getattr(self, n)))
+
+    def tf(self, Tf: float = 0.0):
+        """Continuous TF (see :func:`pid_tf`)."""
+        return pid_tf(self.Kp, self.Ki, self.Kd, Tf=Tf)
+
+    def to_ideal(self) -> IdealPID:
+        return parallel_to_ideal(self)
+
+    def to_series(self) -> SeriesPID:
+        return parallel_to_series(self)
+
+
+@dataclass(frozen=True)
+class IdealPID:
+    """Ideal (ISA) form ``Kp (1 + 1/(Ti s) + Td s)`` (thesis eq. 3.5).
+
+    ``Ti = inf`` means no integral action.
+    """
+
+    Kp: float
+    Ti: float = math.inf
+    Td: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "Kp", _scalar("Kp", self.Kp))
+        Ti = float(self.Ti)
+        if math.isnan(Ti) or Ti <= 0:
+            raise ValueError(f"Ti must be > 0 (inf for no integral action), got {self.Ti!r}")
+        object.__setattr__(self, "Ti", Ti)
+        object.__setattr__(self, "Td", _scalar("Td", self.Td, nonneg=True))
+
+    def to_parallel(self) -> ParallelPID:
+        return ideal_to_parallel(self)
+
+
+@dataclass(frozen=True)
+class SeriesPID:
+    """Series (interacting) form ``(Kp + Ki/s)(Kd s + 1)`` (thesis eq. 3.6).
+
+    Note that here ``Kd`` is a *time* (s): the PD factor is ``Kd s + 1``.
+    """
+
+    Kp: float
+    Ki: float = 0.0
+    Kd: float = 0.0
+
+    def __post_init__(self):
+        for n in ("Kp", "Ki", "Kd"):
+            object.__setattr__(self, n, _scalar(n, getattr(self, n)))
+
+    def to_parallel(self) -> ParallelPID:
+        return series_to_parallel(self)
+
+
+def parallel_to_ideal(p: ParallelPID) -> IdealPID:
+    """Eq. (3.5): ``Ti = Kp/Ki``, ``Td = Kd/Kp``. Needs ``Kp != 0``."""
+    if p.Kp == 0:
+        raise ValueError("Kp must be non-zero to write a PID in ideal form (Ti = Kp/Ki)")
+    Ti = math.inf if p.Ki == 0 else p.Kp / p.Ki
+    return IdealPID(p.Kp, Ti, p.Kd / p.Kp)
+
+
+def ideal_to_parallel(q: IdealPID) -> ParallelPID:
+    """Inverse of eq. (3.5): ``Ki = Kp/Ti``, ``Kd = Kp Td``."""
+    return ParallelPID(q.Kp, 0.0 if math.isinf(q.Ti) else q.Kp / q.Ti, q.Kp * q.Td)
+
+
+def series_to_parallel(s: SeriesPID) -> ParallelPID:
+    """Expand eq. (3.6): ``(Kp' + Ki'/s)(Kd' s + 1) = (Kp' + Ki' Kd') + Ki'/s + Kp' Kd' s``."""
+    return ParallelPID(s.Kp + s.Ki * s.Kd, s.Ki, s.Kp * s.Kd)
+
+
+def parallel_to_series(p: ParallelPID) -> SeriesPID:
+    """Factor a parallel PID into the series form of eq. (3.6).
+
+    With ``Ki' = Ki`` and ``Kp' Kd' = Kd`` the remaining condition
+    ``Kp' + Ki Kd / Kp' = Kp`` is a quadratic in ``Kp'``; we take the root
+    ``Kp' = (Kp + sqrt(Kp**2 - 4 Ki Kd)) / 2`` that tends to ``Kp`` when
+    ``Ki Kd -> 0``.  A series PID has real zeros only, so a parallel PID with
+    ``Kp**2 < 4 Ki Kd`` (complex zeros) has no series form: ValueError.
+    """
+    disc = p.Kp**2 - 4.0 * p.Ki * p.Kd
+    if disc < 0:
+        raise ValueError(
+            f"this PID has complex zeros (Kp^2 - 4 Ki Kd = {disc:.4g} < 0): "
+            "the series form (3.6) cannot represent it"
+        )
+    if p.Kp <= 0:
+        raise ValueError("Kp must be > 0 for the series form")
+    kps = 0.5 * (p.Kp + math.sqrt(disc))
+    return SeriesPID(kps, p.Ki, p.Kd / kps)
+
+
+def pid_tf(Kp, Ki=0.0, Kd=0.0, *, Tf: float = 0.0):
+    """The continuous parallel PID as a python-control ``TransferFunction``.
+
+    ``Kp + Ki/s + Kd s / (Tf s + 1)`` (eq. 3.4 with a derivative filter).
+    With ``Tf = 0`` the TF is the ideal eq. (3.4), ``(Kd s^2 + Kp s + Ki)/s``,
+    which is *improper* when ``Kd != 0``: python-control accepts it in TF
+    algebra (``feedback(C*G, 1)`` is fine when ``G`` has relative degree >= 2)
+    but ``control.ss(C)`` raises.  Use ``Tf > 0`` for a proper controller.
+    """
+    import control
+
+    Kp = _scalar("Kp", Kp)
+    Ki = _scalar("Ki", Ki)
+    Kd = _scalar("Kd", Kd)
+    Tf = _scalar("Tf", Tf, nonneg=True)
+    s = control.tf("s")
+    C = control.tf([Kp], [1])
+    if Ki:
+        C = C + Ki / s
+    if Kd:
+        C = C + (Kd * s if Tf == 0 else Kd * s / (Tf * s + 1))
+    return control.minreal(C, verbose=False) if Tf else C
+
+
+# --------------------------------------------------------------------------
+# The discrete controller
+# --------------------------------------------------------------------------
+class PID:
+    """Discrete parallel PID with filtered derivative and anti-windup.
+
+    Implements eq. (3.3)/(3.4) sampled as described in the module docstring.
+
+    Parameters
+    ----------
+    Kp, Ki, Kd : float or array (n,)
+        Parallel gains (V/rad, V/(rad s), V s/rad).  Must be finite.
+    Tf : float, default :data:`DEFAULT_TF`
+        Derivative filter time constant, s (``>= 0``; 0 = unfiltered).
+    u_limit : float or array (n,), optional
+        Symmetric output limit, V (``> 0``).  ``None``: no limit and no
+        anti-windup.
+    antiwindup : {"clamp", "backcalc", "none"}
+        Scheme used when ``u_limit`` is set (see module docstring).
+    Tt : float, optional
+        Tracking time for ``"backcalc"``, s (``> 0``).  Default ``sqrt(Ti Td)``
+        when both are finite and positive, else ``Ti``, else 0.1 s.
+    """
+
+    def __init__(self, Kp, Ki=0.0, Kd=0.0, *, Tf: float = DEFAULT_TF, u_limit=None,
+                 antiwindup: str = "clamp", Tt: float | None = None):
+        self.Kp = _finite("Kp", Kp)
+        self.Ki = _finite("Ki", Ki)
+        self.Kd = _finite("Kd", Kd)
+        for name in ("Kp", "Ki", "Kd"):
+            if getattr(self, name).ndim > 1:
+                raise ValueError(f"{name} must be a scalar or a 1-D array (n,)")
+        self.Tf = _scalar("Tf", Tf, nonneg=True)
+        if u_limit is not None:
+            u_limit = _finite("u_limit", u_limit)
+            if np.any(u_limit <= 0):
+                raise ValueError(f"u_limit must be > 0 (volts), got {u_limit!r}")
+        self.u_limit = u_limit
+        if antiwindup not in ANTIWINDUP:
+            raise ValueError(f"antiwindup must be one of {ANTIWINDUP}, got {antiwindup!r}")
+        self.antiwindup = antiwindup
+        if Tt is not None:
+            Tt = _scalar("Tt", Tt, positive=True)
+        self.Tt = Tt
+        self.n = None
+        self.reset(self._infer_n())
+
+    # -- protocol -----------------------------------------------------------
+    def _infer_n(self) -> int:
+        sizes = {a.size for a in (self.Kp, self.Ki, self.Kd) if a.ndim == 1}
+        if len(sizes) > 1:
+            raise ValueError(f"Kp, Ki, Kd arrays must have the same length, got {sorted(sizes)}")
+        return sizes.pop() if sizes else 1
+
+    def reset(self, n: int) -> None:
+        """Clear the integrator and derivative filter for ``n`` joints."""
+        if not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f"n must be a positive integer, got {n!r}")
+        n = int(n)
+        for name in ("Kp", "Ki", "Kd"):
+            a = getattr(self, name)
+            if a.ndim == 1 and a.size != n:
+                raise ValueError(
+                    f"{name} has {a.size} entries but the controller was reset for n={n}")
+        self.n = n
+        self._I = np.zeros(n)
+        self._f = np.zeros(n)
+        self._e_prev = np.zeros(n)
+        lim = self.u_limit
+        self._lim = None if lim is None else np.broadcast_to(lim, (n,)).astype(float)
+        self._Kp = np.broadcast_to(self.Kp, (n,)).astype(float)
+        self._Ki = np.broadcast_to(self.Ki, (n,)).astype(float)
+        self._Kd = np.broadcast_to(self.Kd, (n,)).astype(float)
+
+    def step(self, r, y, dt):
+        """One sample: volts (n,) from reference ``r`` and measurement ``y`` (rad)."""
+        return self.step_gains(r, y, dt, self._Kp, self._Ki, self._Kd)
+
+    def step_gains(self, r, y, dt, Kp, Ki, Kd):
+        """One sample with the gains given for this sample (scalars or (n,)).
+
+        Same integrator and derivative-filter state as :meth:`step`; this is
+        how a gain scheduler (the fuzzy supervisor of Chapter 5) drives the
+        PID.  Gains are not validated here (hot path); pass finite values.
+        """
+        if not dt > 0 or not math.isfinite(dt):
+            raise ValueError(f"dt must be a finite number > 0 (seconds), got {dt!r}")
+        e = np.asarray(r, dtype=float) - np.asarray(y, dtype=float)
+        if e.shape != self._I.shape:
+            e = np.broadcast_to(e, self._I.shape)
+        Tf = self.Tf
+        self._f = (Tf * self._f + (e - self._e_prev)) / (Tf + dt)
+        self._e_prev = e
+        I_new = self._I + (Ki * dt) * e
+        u = Kp * e + I_new + Kd * self._f
+        lim = self._lim
+        if lim is None:
+            self._I = I_new
+            return u
+        u_sat = np.clip(u, -lim, lim)
+        if self.antiwindup == "clamp":
+            winding = (u != u_sat) & (np.sign(e) == np.sign(u))
+            self._I = np.where(winding, self._I, I_new)
+        elif self.antiwindup == "backcalc":
+            self._I = I_new + (dt / self._tracking_time()) * (u_sat - u)
+        else:
+            self._I = I_new
+        return u_sat
+
+    def _tracking_time(self) -> float:
+        if self.Tt is not None:
+            return self.Tt
+        kp = float(np.max(np.abs(self._Kp)))
+        ki = float(np.max(np.abs(self._Ki)))
+        kd = float(np.max(np.abs(self._Kd)))
+        if kp > 0 and ki > 0:
+            Ti = kp / ki
+            Td = kd / kp
+            return math.sqrt(Ti * Td) if Td > 0 else Ti
+        return 0.1
+
+    # -- analysis -----------------------------------------------------------
+    def tf(self, joint: int = 0):
+        """Continuous counterpart (same gains and filter) of one joint's PID."""
+        return pid_tf(self._Kp[joint], self._Ki[joint], self._Kd[joint], Tf=self.Tf)
+
+    def __repr__(self) -> str:
+        def f(a):
+            return np.array2string(np.asarray(a), precision=4) if np.ndim(a) else f"{float(a):.4g}"
+        return (f"PID(Kp={f(self.Kp)}, Ki={f(self.Ki)}, Kd={f(self.Kd)}, Tf={self.Tf:g}, "
+                f"u_limit={None if self.u_limit is None else f(self.u_limit)}, "
+                f"antiwindup={self.antiwindup!r})")

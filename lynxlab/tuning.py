@@ -1,0 +1,601 @@
+"""PID tuning methods of the thesis (§3.2.1 and Appendix B).
+
+Every function takes the plant as a python-control transfer function
+(``DCMotor.tf()``: armature voltage -> shaft angle) and returns a small frozen
+dataclass holding the gains **and** the quantities they were read from, so a
+notebook can show where each number comes from.
+
+* :func:`manual_tuning` -- the five-step iterative procedure of §3.2.1 written
+  as a deterministic search (grids, acceptance rules and a history).
+* :func:`ziegler_nichols_ultimate` -- eq. (3.7) with the ultimate gain and
+  period taken from ``control.margin``.
+* :func:`reaction_curve` -- reads the tangent at the inflection of a step
+  response (max slope ``R``, apparent dead time ``L``, ``a = R L``, and, for a
+  self-regulating response, gain ``K`` and time constant ``T``).
+* :func:`ziegler_nichols_reaction` -- eq. (3.8).
+* :func:`cohen_coon` -- eq. (3.9) (with the ``T/L`` ratio the right way up,
+  see the errata).
+* :func:`root_locus_design` -- Appendix B: dominant pole from the overshoot
+  specification, PD zero from the angle condition, ideal PI zero, gains.
+
+How the reaction-curve methods meet a type-1 plant
+--------------------------------------------------
+The motor's position TF has a pole at ``s = 0``: its open-loop step response is
+a ramp, not the S-curve of Fig. 3.3, so it has no final value ``K`` and its
+inflection is at infinity.  Two honest ways out are implemented:
+
+1. :func:`ziegler_nichols_reaction` on the *position* TF uses Ziegler and
+   Nichols' own reading, which needs only the steepest tangent: for an
+   integrating process that tangent is the ramp asymptote
+   ``y = Kv (t - L)``, so ``R = Kv`` (the velocity gain), ``L`` is the sum of
+   the lag time constants and ``a = R L``.  Eq. (3.8) then applies as is.
+2. :func:`cohen_coon` needs the process gain ``K`` and time constant ``T`` of
+   a first-order-plus-dead-time fit, which only a self-regulating response
+   has.  For a type-1 plant it is applied to the *speed* TF ``s G(s)``
+   (voltage -> shaft speed), whose step response is S-shaped; the gains it
+   returns are therefore those of a *speed* loop.  The result records which
+   loop it was read from (``loop="speed"``).  Putting those gains on the
+   position loop is shown in the book as what it is: a mismatch.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = [
+    "ManualTuning",
+    "manual_tuning",
+    "UltimateGain",
+    "ziegler_nichols_ultimate",
+    "ReactionCurve",
+    "reaction_curve",
+    "ReactionTuning",
+    "ziegler_nichols_reaction",
+    "cohen_coon",
+    "RootLocusStage",
+    "RootLocusDesign",
+    "root_locus_design",
+    "zeta_from_overshoot",
+    "overshoot_from_zeta",
+    "is_type1",
+    "closed_loop",
+    "closed_loop_poles",
+    "loop_step_metrics",
+]
+
+
+# --------------------------------------------------------------------------
+# helpers
+# --------------------------------------------------------------------------
+def _check_tf(G):
+    import control
+
+    if not isinstance(G, control.TransferFunction):
+        raise TypeError(f"G must be a control.TransferFunction, got {type(G).__name__}")
+    if G.ninputs != 1 or G.noutputs != 1:
+        raise ValueError("G must be SISO")
+    if not G.isctime():
+        raise ValueError("G must be a continuous-time TF")
+    return G
+
+
+def is_type1(G) -> bool:
+    """True when ``G`` has (at least) one pole at the origin."""
+    den = np.asarray(G.den[0][0], dtype=float)
+    return abs(den[-1]) <= 1e-12 * max(1.0, np.max(np.abs(den)))
+
+
+def zeta_from_overshoot(os_pct: float) -> float:
+    """Damping ratio for a percent overshoot (inverse of eq. 3.10)."""
+    if not 0 < os_pct < 100:
+        raise ValueError(f"os_pct must be in (0, 100), got {os_pct!r}")
+    L = math.log(os_pct / 100.0)
+    return -L / math.sqrt(math.pi**2 + L**2)
+
+
+def overshoot_from_zeta(zeta: float) -> float:
+    """Percent overshoot of a second-order pair, eq. (3.10)."""
+    if not 0 <= zeta < 1:
+        return 0.0
+    return 100.0 * math.exp(-zeta * math.pi / math.sqrt(1 - zeta**2))
+
+
+def closed_loop(G, Kp, Ki=0.0, Kd=0.0, *, Tf=0.0):
+    """Unity-feedback loop ``C G / (1 + C G)``, ``C`` from :func:`lynxlab.pid.pid_tf`."""
+    import control
+
+    from lynxlab.pid import pid_tf
+
+    return control.feedback(pid_tf(Kp, Ki, Kd, Tf=Tf) * _check_tf(G), 1)
+
+
+def closed_loop_poles(G, Kp, Ki=0.0, Kd=0.0, *, Tf=0.0) -> np.ndarray:
+    """Poles of :func:`closed_loop` (roots of ``den(C) den(G) + num(C) num(G)``)."""
+    import control
+
+    from lynxlab.pid import pid_tf
+
+    L = pid_tf(Kp, Ki, Kd, Tf=Tf) * _check_tf(G)
+    num = np.asarray(L.num[0][0], float)
+    den = np.asarray(L.den[0][0], float)
+    n = max(len(num), len(den))
+    char = np.pad(den, (n - len(den), 0)) + np.pad(num, (n - len(num), 0))
+    del control
+    return np.roots(char)
+
+
+def _fast_step(H, T) -> np.ndarray:
+    """Unit step response of a proper TF ``H`` on a uniform grid ``T``.
+
+    Exact for a step input (zero-order hold of a constant is exact); a plain
+    recurrence ``x_{k+1} = Ad x_k + Bd`` on the matrices of ``scipy`` is ~20x
+    quicker than ``control.step_response`` here.
+    """
+    from scipy.linalg import expm
+    from scipy.signal import tf2ss
+
+    A, B, C, D = tf2ss(np.asarray(H.num[0][0], float), np.asarray(H.den[0][0], float))
+    n = A.shape[0]
+    dt = float(T[1] - T[0])
+    M = np.zeros((n + 1, n + 1))
+    M[:n, :n], M[:n, n:] = A * dt, B * dt
+    E = expm(M)
+    Ad, Bd = E[:n, :n], E[:n, n]
+    x = np.zeros(n)
+    c = C.ravel()
+    y = np.empty(len(T))
+    for k in range(len(T)):
+        y[k] = c @ x
+        x = Ad @ x + Bd
+    return y + float(D.ravel()[0])
+
+
+def loop_step_metrics(G, Kp, Ki=0.0, Kd=0.0, *, Tf=0.0, t_end=3.0, n=3001):
+    """Step metrics (overshoot %, 10-90 % rise, 2 % settling) of the continuous unity loop.
+
+    Returns a dict with ``overshoot_pct``, ``rise_time``, ``settling_time``,
+    ``peak`` and ``stable``; NaN for an unstable loop.  Built on
+    ``control.step_info`` with the final value fixed at the reference (1).
+    """
+    import control
+
+    poles = closed_loop_poles(G, Kp, Ki, Kd, Tf=Tf)
+    out = {"overshoot_pct": math.nan, "rise_time": math.nan, "settling_time": math.nan,
+           "peak": math.nan, "stable": bool(np.all(poles.real < 0))}
+    if not out["stable"]:
+        return out
+    T = np.linspace(0.0, t_end, n)
+    y = _fast_step(closed_loop(G, Kp, Ki, Kd, Tf=Tf), T)
+    if np.max(y) < 0.9:
+        return out
+    info = control.step_info(y, T, yfinal=1.0)
+    out.update(overshoot_pct=float(info["Overshoot"]), rise_time=float(info["RiseTime"]),
+               settling_time=float(info["SettlingTime"]), peak=float(info["Peak"]))
+    return out
+
+
+# --------------------------------------------------------------------------
+# Manual / iterative tuning (§3.2.1, steps 1-5)
+# --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ManualTuning:
+    """Result of :func:`manual_tuning`.
+
+    ``history`` holds one row per trial: ``(step, Kp, Ki, Kd, overshoot_pct,
+    rise_time, settling_time, accepted)``.
+    """
+
+    Kp: float
+    Ki: float
+    Kd: float
+    os_max: float
+    history: tuple = field(repr=False)
+
+    @property
+    def gains(self):
+        return (self.Kp, self.Ki, self.Kd)
+
+
+def manual_tuning(G, *, os_max: float = 5.0, tr_target: float = 0.1, kp_start: float = 0.1,
+                  kp_factor: float = 1.25, kd_grid=None, ki_grid=None, rounds: int = 40,
+                  t_end: float = 3.0) -> ManualTuning:
+    """The trial-and-error procedure of §3.2.1 as a reproducible search.
+
+    1. ``Ki = Kd = 0``.
+    2. Raise ``Kp`` geometrically (``kp_start * kp_factor**k``) and keep the
+       largest value whose overshoot stays ``<= os_max`` (steady-state error
+       ignored).
+    3. Repeat: raise ``Kp`` by ``kp_factor``; add the *smallest* ``Kd`` from
+       ``kd_grid`` that brings the overshoot back ``<= os_max``; accept the
+       pair if the rise time got shorter.  Stop when the rise time is
+       ``<= tr_target``, after ``rounds`` trials, or when no ``Kd`` works.
+    4. Add the *largest* ``Ki`` from ``ki_grid`` (multiples of ``Kp``, i.e.
+       ``1/Ti`` values) that keeps the overshoot ``<= os_max`` and the settling
+       time no worse than 1.5 times the PD value.
+    5. "Replicate": steps 3-4 are the loop; the search is deterministic, so
+       the same plant always gives the same gains.
+
+    Each trial is the continuous unity loop (ideal derivative), scored by
+    :func:`loop_step_metrics`.
+    """
+    G = _check_tf(G)
+    if not os_max > 0:
+        raise ValueError(f"os_max must be > 0 (percent), got {os_max!r}")
+    if not kp_factor > 1:
+        raise ValueError(f"kp_factor must be > 1, got {kp_factor!r}")
+    kd_grid = np.geomspace(1e-4, 10.0, 41) if kd_grid is None else np.asarray(kd_grid, float)
+    ki_grid = np.geomspace(1e-3, 10.0, 41) if ki_grid is None else np.asarray(ki_grid, float)
+    hist = []
+
+    def trial(step, kp, ki, kd):
+        m = loop_step_metrics(G, kp, ki, kd, t_end=t_end)
+        return m, (step, kp, ki, kd, m["overshoot_pct"], m["rise_time"], m["settling_time"])
+
+    def ok(m):
+        return m["stable"] and math.isfinite(m["overshoot_pct"]) and m["overshoot_pct"] <= os_max
+
+    # steps 1-2
+    kp, best = kp_start, None
+    for _ in range(200):
+        m, row = trial(2, kp, 0.0, 0.0)
+        if ok(m):
+            best = (kp, m)
+            hist.append(row + (True,))
+            kp *= kp_factor
+        else:
+            hist.append(row + (False,))
+            if best is not None:
+                break
+            kp *= kp_factor
+    if best is None:
+        raise RuntimeError("manual_tuning: no proportional gain met the overshoot limit")
+    Kp, m_best = best
+    Kd = 0.0
+    # step 3
+    for _ in range(rounds):
+        if m_best["rise_time"] <= tr_target:
+            break
+        kp_try = Kp * kp_factor
+        found = None
+        for kd in kd_grid[kd_grid >= Kd]:
+            m, row = trial(3, kp_try, 0.0, kd)
+            if ok(m):
+                found = (kd, m, row)
+                break
+        if found is None:
+            break
+        kd, m, row = found
+        if m["rise_time"] < m_best["rise_time"]:
+            hist.append(row + (True,))
+            Kp, Kd, m_best = kp_try, kd, m
+        else:
+            hist.append(row + (False,))
+            break
+    # step 4
+    Ki, ts_pd = 0.0, m_best["settling_time"]
+    for frac in ki_grid:
+        m, row = trial(4, Kp, frac * Kp, Kd)
+        good = ok(m) and m["settling_time"] <= 1.5 * ts_pd
+        hist.append(row + (good,))
+        if good:
+            Ki = frac * Kp
+        else:
+            break
+    return ManualTuning(float(Kp), float(Ki), float(Kd), float(os_max), tuple(hist))
+
+
+# --------------------------------------------------------------------------
+# Ziegler-Nichols ultimate gain (eq. 3.7)
+# --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class UltimateGain:
+    """Ziegler-Nichols closed-loop (ultimate-gain) tuning, eq. (3.7)."""
+
+    Kp: float
+    Ki: float
+    Kd: float
+    Kcr: float  #: ultimate gain = gain margin of G (control.margin)
+    wcr: float  #: phase-crossover frequency, rad/s
+    Pcr: float  #: ultimate period 2 pi / wcr, s
+    Ti: float
+    Td: float
+
+    @property
+    def gains(self):
+        return (self.Kp, self.Ki, self.Kd)
+
+
+def ziegler_nichols_ultimate(G) -> UltimateGain:
+    """Eq. (3.7): ``Kp = 0.6 Kcr``, ``Ti = Pcr/2``, ``Td = Pcr/8``.
+
+    ``Kcr`` and the oscillation frequency come from ``control.margin(G)`` (the
+    gain margin and the phase-crossover frequency): a proportional loop with
+    gain ``Kcr`` has closed-loop poles at ``+-j wcr``.
+    """
+    import control
+
+    G = _check_tf(G)
+    gm, _pm, wcg, _wcp = control.margin(G)
+    if not (math.isfinite(gm) and math.isfinite(wcg) and wcg > 0):
+        raise ValueError("G has no finite ultimate gain (the phase never crosses -180 deg)")
+    Pcr = 2 * math.pi / wcg
+    Kp = 0.6 * gm
+    Ti, Td = 0.5 * Pcr, Pcr / 8
+    return UltimateGain(Kp, Kp / Ti, Kp * Td, float(gm), float(wcg), Pcr, Ti, Td)
+
+
+# --------------------------------------------------------------------------
+# Reaction curve (tangent at the inflection) and eqs. 3.8, 3.9
+# --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ReactionCurve:
+    """The tangent at the point of steepest slope of a unit step response.
+
+    ``R`` max slope (output per second per unit input), ``t_i``/``y_i`` the
+    point where it is reached, ``L`` the tangent's crossing of ``y = y0``
+    (apparent dead time), ``a = R L`` (the tangent's intercept below the
+    output axis, Ziegler-Nichols' "a").  For a self-regulating response also
+    the gain ``K = y(inf)`` and the time constant ``T = K / R`` (the time the
+    tangent takes from ``y0`` to ``K``); NaN for a ramp.
+    """
+
+    R: float
+    t_i: float
+    y_i: float
+    L: float
+    a: float
+    K: float
+    T: float
+    loop: str = "position"
+
+
+def reaction_curve(t, y, *, loop: str = "position") -> ReactionCurve:
+    """Read :class:`ReactionCurve` from samples of a unit step response.
+
+    The slope is the centred finite difference on the given grid; pass a fine
+    grid.  A response whose slope is still (nearly) maximal at the end of the
+    window is treated as a ramp (integrating process): ``K = T = NaN``.
+    """
+    t = np.asarray(t, float)
+    y = np.asarray(y, float).ravel()
+    if t.shape != y.shape or t.size < 5:
+        raise ValueError("t and y must be 1-D arrays of the same length (>= 5)")
+    if not np.all(np.isfinite(y)):
+        raise ValueError("y contains NaN or inf")
+    dy = np.gradient(y, t)
+    k = int(np.argmax(dy))
+    R = float(dy[k])
+    if not R > 0:
+        raise ValueError("the step response never rises: no reaction curve")
+    ti, yi = float(t[k]), float(y[k])
+    L = ti - (yi - y[0]) / R - t[0]
+    ramp = dy[-1] > 0.98 * R
+    K = math.nan if ramp else float(y[-1] - y[0])
+    T = math.nan if ramp else K / R
+    return ReactionCurve(R, ti, yi, float(L), float(R * L), K, T, loop)
+
+
+@dataclass(frozen=True)
+class ReactionTuning:
+    """Gains from a reaction-curve rule and the curve they were read from."""
+
+    Kp: float
+    Ki: float
+    Kd: float
+    Ti: float
+    Td: float
+    method: str
+    curve: ReactionCurve
+
+    @property
+    def gains(self):
+        return (self.Kp, self.Ki, self.Kd)
+
+
+def _step_samples(G, t_end=None, n=20001):
+    import control
+
+    if t_end is None:
+        p = np.asarray(control.poles(G))
+        slow = np.min(np.abs(p[np.abs(p) > 1e-9].real)) if np.any(np.abs(p) > 1e-9) else 1.0
+        t_end = 12.0 / slow
+    T = np.linspace(0.0, t_end, n)
+    y = np.asarray(control.step_response(G, T).outputs).ravel()
+    return T, y
+
+
+def ziegler_nichols_reaction(G, *, t_end=None) -> ReactionTuning:
+    """Eq. (3.8): ``Kp = 1.2/a``, ``Ti = 2L``, ``Td = L/2`` from the step response of ``G``.
+
+    For the type-1 motor the steepest tangent is the ramp asymptote (see the
+    module docstring), which is read on a window long enough for the lags to
+    have died out.
+    """
+    G = _check_tf(G)
+    T, y = _step_samples(G, t_end)
+    c = reaction_curve(T, y, loop="position" if is_type1(G) else "plant")
+    if not c.L > 0:
+        raise ValueError("the reaction curve has no positive dead time L")
+    Kp, Ti, Td = 1.2 / c.a, 2 * c.L, 0.5 * c.L
+    return ReactionTuning(Kp, Kp / Ti, Kp * Td, Ti, Td, "ziegler-nichols reaction curve", c)
+
+
+def cohen_coon(G, *, t_end=None) -> ReactionTuning:
+    """Eq. (3.9), Cohen-Coon PID from a first-order-plus-dead-time reading.
+
+    ``Kp = (0.25 + 1.35 T/L)/K``, ``Ti = L (2.5 + 0.46 L/T)/(1 + 0.61 L/T)``,
+    ``Td = 0.37 L/(1 + 0.19 L/T)``, with ``K``, ``T``, ``L`` from the tangent at
+    the inflection.  The thesis prints ``L/a`` in the ``Kp`` formula, which is
+    the ratio upside down (a longer dead time must *lower* the gain); we use
+    ``T/L``.  For a type-1 ``G`` the reading is made on the speed TF ``s G``
+    and the gains are for a speed loop (``curve.loop == "speed"``).
+    """
+    import control
+
+    G = _check_tf(G)
+    loop = "plant"
+    if is_type1(G):
+        G = control.minreal(control.tf("s") * G, verbose=False)
+        loop = "speed"
+    T, y = _step_samples(G, t_end)
+    c = reaction_curve(T, y, loop=loop)
+    if not math.isfinite(c.K):
+        raise ValueError("Cohen-Coon needs a self-regulating (S-shaped) step response")
+    if not c.L > 0:
+        raise ValueError("the reaction curve has no positive dead time L")
+    x = c.L / c.T
+    Kp = (0.25 + 1.35 / x) / c.K
+    Ti = c.L * (2.5 + 0.46 * x) / (1 + 0.61 * x)
+    Td = 0.37 * c.L / (1 + 0.19 * x)
+    return ReactionTuning(Kp, Kp / Ti, Kp * Td, Ti, Td, f"cohen-coon ({loop} loop)", c)
+
+
+# --------------------------------------------------------------------------
+# Root-locus design (Appendix B)
+# --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class RootLocusStage:
+    """One column of Table B.1: a dominant pole on the damping line and its gain.
+
+    ``K`` multiplies the compensator zeros/poles *and* the plant TF as given
+    (for the Table 2.2 motor that is ``19649 / (s (s+162.2)(s+38.8))``).
+    ``Ts = 4/(zeta wn)`` (eq. 3.11), ``Tp = pi/wd`` and ``OS_pct`` (eq. 3.10)
+    are the second-order estimates of Table B.1; ``poles`` are the actual
+    closed-loop poles and ``step`` the actual step metrics (continuous loop).
+    """
+
+    name: str
+    pole: complex
+    K: float
+    zeta: float
+    wn: float
+    OS_pct: float
+    Ts: float
+    Tp: float
+    e_inf: float
+    poles: tuple
+    step: dict = field(repr=False)
+
+
+@dataclass(frozen=True)
+class RootLocusDesign:
+    """Appendix B's three-stage design; ``Kp, Ki, Kd`` from eq. (B.5)."""
+
+    Kp: float
+    Ki: float
+    Kd: float
+    os_pct: float
+    zeta: float
+    speedup: float
+    pd_zero: float  #: zc in (s + zc)
+    pi_zero: float  #: zi in (s + zi)/s
+    design_point: complex
+    stages: tuple
+
+    @property
+    def gains(self):
+        return (self.Kp, self.Ki, self.Kd)
+
+
+def _angle(F, s) -> float:
+    """Phase of F(s) in (-pi, pi]."""
+    return float(np.angle(F(s)))
+
+
+def _on_damping_line(F, zeta, w_lo=1e-3, w_hi=None):
+    """Smallest wn > 0 where the root locus of ``K F`` crosses the line of damping ``zeta``.
+
+    Solves the angle condition ``arg F(s) = -180 deg`` for
+    ``s = wn (-zeta + j sqrt(1 - zeta^2))`` by a scan then bisection.
+    """
+    from scipy.optimize import brentq
+
+    d = complex(-zeta, math.sqrt(1 - zeta**2))
+
+    def g(w):
+        # distance of the phase from -180 deg, wrapped to (-pi, pi]
+        ph = _angle(F, w * d)
+        return math.remainder(ph + math.pi, 2 * math.pi)
+
+    w_hi = 1e5 if w_hi is None else w_hi
+    grid = np.geomspace(w_lo, w_hi, 4000)
+    vals = np.array([g(w) for w in grid])
+    for k in range(len(grid) - 1):
+        if vals[k] == 0:
+            return float(grid[k])
+        if vals[k] * vals[k + 1] < 0 and abs(vals[k] - vals[k + 1]) < math.pi:
+            return float(brentq(g, grid[k], grid[k + 1], xtol=1e-12))
+    raise ValueError(f"the root locus does not cross the zeta = {zeta:.3f} line")
+
+
+def _stage(name, F_open, s_pole, zeta, K, cl_tf):
+    import control
+
+    wn = abs(s_pole)
+    cl_poles = tuple(complex(p) for p in np.asarray(control.poles(cl_tf)))
+    stable = all(p.real < 0 for p in cl_poles)
+    step = {"stable": stable}
+    if stable:
+        T = np.linspace(0, 2.0, 20001)
+        y = np.asarray(control.step_response(cl_tf, T).outputs).ravel()
+        info = control.step_info(y, T, yfinal=1.0)
+        step.update(overshoot_pct=float(info["Overshoot"]), rise_time=float(info["RiseTime"]),
+                    settling_time=float(info["SettlingTime"]), peak_time=float(info["PeakTime"]))
+    dc = control.dcgain(cl_tf)
+    return RootLocusStage(name, complex(s_pole), float(K), float(zeta), float(wn),
+                          overshoot_from_zeta(zeta), 4.0 / (zeta * wn),
+                          math.pi / abs(s_pole.imag), float(abs(1.0 - dc)), cl_poles, step)
+
+
+def root_locus_design(G, *, os_pct: float = 10.0, speedup: float = 1.5,
+                      pi_zero: float = 0.1) -> RootLocusDesign:
+    """Appendix B's PID design by root locus.
+
+    1. Uncompensated: the point where the locus of ``K G`` crosses the
+       damping line of ``os_pct`` (``zeta`` from eq. 3.10); its gain.
+    2. PD: a design point ``speedup`` times further out on the same line
+       (``speedup = 1.5`` gives the two-thirds peak and settling times that
+       Table B.1 shows: 0.142 -> 0.094 s, 0.244 -> 0.162 s; the thesis does not
+       state the factor); the PD zero ``(s + zc)`` from the angle condition;
+       the gain from the magnitude condition.
+    3. Ideal PI ``(s + pi_zero)/s`` (the thesis chooses 0.1); the new
+       crossing of the damping line and its gain ``K``.
+    4. Eq. (B.5): ``K (s + zc)(s + zi)/s = K s + K (zc + zi) + K zc zi / s``, so
+       ``Kd = K``, ``Kp = K (zc + zi)``, ``Ki = K zc zi``.
+    """
+    import control
+
+    G = _check_tf(G)
+    if not speedup > 0:
+        raise ValueError(f"speedup must be > 0, got {speedup!r}")
+    if not pi_zero > 0:
+        raise ValueError(f"pi_zero must be > 0, got {pi_zero!r}")
+    zeta = zeta_from_overshoot(os_pct)
+    Gf = G  # callable: G(s) evaluates the TF at complex s
+    # 1 -- uncompensated
+    w1 = _on_damping_line(Gf, zeta)
+    s1 = w1 * complex(-zeta, math.sqrt(1 - zeta**2))
+    K1 = 1.0 / abs(Gf(s1))
+    st1 = _stage("uncompensated", Gf, s1, zeta, K1, control.feedback(K1 * G, 1))
+    # 2 -- PD
+    s2 = speedup * s1
+    theta_z = math.remainder(-math.pi - _angle(Gf, s2), 2 * math.pi)  # angle the zero must add
+    if not 0 < theta_z < math.pi:
+        raise ValueError("a single PD zero cannot supply the angle needed at the design point")
+    zc = -s2.real + s2.imag / math.tan(theta_z)
+    s = control.tf("s")
+    Gpd = (s + zc) * G
+    K2 = 1.0 / abs(Gpd(s2))
+    st2 = _stage("pd", Gpd, s2, zeta, K2, control.feedback(K2 * Gpd, 1))
+    # 3 -- PID
+    Gpid = (s + zc) * (s + pi_zero) / s * G
+    w3 = _on_damping_line(Gpid, zeta, w_lo=max(1e-3, 2 * pi_zero))
+    s3 = w3 * complex(-zeta, math.sqrt(1 - zeta**2))
+    K3 = 1.0 / abs(Gpid(s3))
+    st3 = _stage("pid", Gpid, s3, zeta, K3, control.feedback(K3 * Gpid, 1))
+    Kd, Kp, Ki = K3, K3 * (zc + pi_zero), K3 * zc * pi_zero
+    return RootLocusDesign(float(Kp), float(Ki), float(Kd), float(os_pct), zeta, float(speedup),
+                           float(zc), float(pi_zero), complex(s2), (st1, st2, st3))
