@@ -1,0 +1,188 @@
+"""meshcat's server, bound to loopback only, that dies with the process that started it.
+
+meshcat-python 0.3.2's ``Visualizer()`` starts ``meshcat.servers.zmqserver`` whose
+web/websocket port listens on every interface, prints its URL, and outlives a kernel
+killed by a signal. :class:`LoopbackServer` starts the same bridge
+(``ZMQWebSocketBridge``) in a child process of ours instead, with
+
+- the HTTP/websocket server and the ZeroMQ socket bound to ``127.0.0.1`` only;
+- nothing printed (the URL is an attribute; the book never shows it);
+- no orphan: the child exits when its stdin pipe from the parent closes (the parent
+  exited or was killed by any signal), when the parent's pid changes, and on
+  ``close()``; on Linux it also asks the kernel for SIGTERM when the parent dies
+  (``PR_SET_PDEATHSIG``).
+
+Commands are sent exactly as meshcat's ``ViewerWindow.send`` does (three ZeroMQ frames:
+type, path, msgpack buffer).
+"""
+
+from __future__ import annotations
+
+import atexit
+import os
+import subprocess
+import sys
+import threading
+import weakref
+
+__all__ = ["LoopbackServer", "running_servers"]
+
+HOST = "127.0.0.1"
+_LIVE: weakref.WeakSet = weakref.WeakSet()
+
+
+def running_servers() -> list[LoopbackServer]:
+    """The servers this process started that are still running."""
+    return [s for s in list(_LIVE) if s.alive]
+
+
+class LoopbackServer:
+    """A meshcat ZeroMQ/websocket bridge on 127.0.0.1, owned by this process."""
+
+    def __init__(self, timeout: float = 30.0):
+        import zmq
+
+        env = dict(os.environ)
+        pkg_root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+        env["PYTHONPATH"] = pkg_root + os.pathsep + env.get("PYTHONPATH", "")
+        self.proc = subprocess.Popen(
+            [sys.executable, "-u", "-m", "lynxlab.viz.meshcat_server", str(os.getpid())],
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+            env=env, start_new_session=True)
+        lines = {}
+        timer = threading.Timer(timeout, self.proc.kill)
+        timer.start()
+        try:
+            while len(lines) < 2:
+                line = self.proc.stdout.readline().decode("utf-8").strip()
+                if not line:
+                    raise RuntimeError(
+                        f"the meshcat server exited early (code {self.proc.poll()})")
+                key, _, value = line.partition("=")
+                if key in ("zmq_url", "web_url"):
+                    lines[key] = value
+        except Exception:
+            self.close()
+            raise
+        finally:
+            timer.cancel()
+        self.zmq_url, self.web_url = lines["zmq_url"], lines["web_url"]
+        self.pid = self.proc.pid
+        self._ctx = zmq.Context.instance()
+        self._sock = self._ctx.socket(zmq.REQ)
+        self._sock.setsockopt(zmq.LINGER, 0)
+        self._sock.setsockopt(zmq.RCVTIMEO, int(timeout * 1000))
+        self._sock.connect(self.zmq_url)
+        self._lock = threading.Lock()
+        _LIVE.add(self)
+        atexit.register(self.close)
+
+    @property
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def send(self, buf: bytes) -> None:
+        """Forward one command buffer (as meshcat's ``ViewerWindow.send``)."""
+        from .scene import unpack
+
+        cmd = unpack(buf)
+        with self._lock:
+            self._sock.send_multipart([cmd["type"].encode("utf-8"),
+                                       cmd.get("path", "").encode("utf-8"), bytes(buf)])
+            self._sock.recv()
+
+    def close(self) -> None:
+        """Stop the server (idempotent)."""
+        try:
+            self._sock.close(0)
+        except Exception:
+            pass
+        if self.proc.poll() is None:
+            try:
+                self.proc.stdin.close()  # the child's watchdog exits on EOF
+            except Exception:
+                pass
+            try:
+                self.proc.wait(timeout=3)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(timeout=5)
+        for f in (self.proc.stdin, self.proc.stdout):
+            try:
+                f.close()
+            except Exception:
+                pass
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+
+# -- the child process ------------------------------------------------------------------
+def _die_with_parent(parent_pid: int) -> None:
+    """Exit when the parent goes: stdin EOF, a new parent pid, or PR_SET_PDEATHSIG."""
+    import signal
+    import time
+
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL("libc.so.6", use_errno=True)
+            libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+        except Exception:
+            pass
+    if os.getppid() != parent_pid:  # parent already gone before prctl
+        os._exit(0)
+
+    def stdin_watch():
+        try:
+            while sys.stdin.buffer.read(4096):
+                pass
+        finally:
+            os._exit(0)
+
+    def ppid_watch():
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent_pid:
+                os._exit(0)
+
+    threading.Thread(target=stdin_watch, daemon=True).start()
+    threading.Thread(target=ppid_watch, daemon=True).start()
+
+
+def _main(argv) -> None:
+    parent_pid = int(argv[1]) if len(argv) > 1 else os.getppid()
+    _die_with_parent(parent_pid)
+    from meshcat.servers.zmqserver import ZMQWebSocketBridge
+
+    class LoopbackBridge(ZMQWebSocketBridge):
+        """meshcat's bridge with its web server on 127.0.0.1 instead of all interfaces."""
+
+        def make_app(self):
+            app = super().make_app()
+            listen = app.listen
+
+            def listen_loopback(port, **kwargs):
+                kwargs["address"] = HOST
+                return listen(port, **kwargs)
+
+            app.listen = listen_loopback
+            return app
+
+    bridge = LoopbackBridge(host=HOST)
+    sys.stdout.write(f"zmq_url={bridge.zmq_url}\nweb_url={bridge.web_url}\n")
+    sys.stdout.flush()
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 1)  # the bridge's own prints must never block on a full pipe
+    try:
+        bridge.run()
+    except KeyboardInterrupt:
+        pass
+
+
+if __name__ == "__main__":
+    _main(sys.argv)

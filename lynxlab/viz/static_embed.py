@@ -1,0 +1,236 @@
+"""Self-contained, offline HTML embeds of a meshcat scene (the static book).
+
+An embed is a ``<div>`` that carries the scene's msgpack command buffers (base64, in a
+JSON script tag) and a few lines of JavaScript that hand them to meshcat's bundled
+viewer (``MeshCat.Viewer.handle_command_bytearray``), exactly as meshcat's own
+``static_html`` does -- but without inlining the 0.8 MB viewer in every scene. The
+viewer script is shipped once per book as a static asset by
+:mod:`lynxlab.viz.sphinx_meshcat`; ``inline_viewer=True`` inlines it instead, for a
+standalone file. Animations (``meshcat.animation``) play from the embedded buffers,
+with meshcat's play/pause/reset/time controls and a loop toggle. No server, no URL.
+
+The same mount code (:data:`MOUNT_JS`) drives the widget of
+:mod:`lynxlab.viz.meshcat_widget`.
+"""
+
+from __future__ import annotations
+
+import base64
+import functools
+import html
+import itertools
+import json
+from pathlib import Path
+
+__all__ = ["viewer_js", "viewer_js_path", "embed_html", "StaticScene", "MOUNT_JS",
+           "ASSET_NAME"]
+
+#: File name of the (wrapped) viewer bundle in a book's ``_static`` folder.
+ASSET_NAME = "lynxlab-meshcat/meshcat-viewer.js"
+
+_counter = itertools.count()
+
+
+def viewer_js_path() -> Path:
+    """meshcat's bundled viewer, ``meshcat/viewer/dist/main.min.js`` of the installed package."""
+    import meshcat
+
+    path = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
+    if not path.is_file():
+        raise FileNotFoundError(f"meshcat's viewer bundle is missing: {path}")
+    return path
+
+
+@functools.lru_cache(maxsize=1)
+def viewer_js() -> str:
+    """meshcat's viewer bundle, wrapped so that it always sets ``window.MeshCat``.
+
+    The bundle is UMD: on a page that has an AMD loader (require.js, which the
+    Jupyter widget manager brings) it would register an anonymous AMD module instead of
+    the global and fail with "Mismatched anonymous define()". Shadowing ``define``,
+    ``module`` and ``exports`` makes it take the global branch everywhere.
+    """
+    src = viewer_js_path().read_text(encoding="utf-8")
+    return ("/* meshcat viewer (meshcat-python's viewer/dist/main.min.js), wrapped by lynxlab "
+            "to set window.MeshCat */\n(function (define, module, exports) {\n" + src
+            + "\n}).call(self);\n")
+
+
+#: JavaScript shared by the static embed and the widget: ``window.lynxlabMeshcat``.
+MOUNT_JS = r"""
+(function () {
+  if (window.lynxlabMeshcat) { return; }
+  function b64(s) {
+    var bin = atob(s), u = new Uint8Array(bin.length);
+    for (var i = 0; i < bin.length; i++) { u[i] = bin.charCodeAt(i); }
+    return u;
+  }
+  function u8(b) {
+    if (b instanceof Uint8Array) { return b; }
+    if (b instanceof ArrayBuffer) { return new Uint8Array(b); }
+    if (ArrayBuffer.isView(b)) { return new Uint8Array(b.buffer, b.byteOffset, b.byteLength); }
+    return b;
+  }
+  function mount(box, opts) {
+    opts = opts || {};
+    var pane = document.createElement("div");
+    pane.className = "lynxlab-meshcat-pane";
+    pane.style.cssText = "position:absolute;left:0;top:0;width:100%;height:100%;";
+    box.appendChild(pane);
+    var prevOnload = window.onload;
+    var viewer = new window.MeshCat.Viewer(pane);
+    window.onload = prevOnload;  // the viewer sets window.onload; keep the page's own
+    var fit = viewer.set_3d_pane_size.bind(viewer);
+    // meshcat sizes its canvas to the window height; size it to our box instead
+    viewer.set_3d_pane_size = function (w, h) {
+      fit(w === undefined ? (pane.clientWidth || 320) : w,
+          h === undefined ? (pane.clientHeight || 320) : h);
+    };
+    viewer.set_3d_pane_size();
+    if (window.ResizeObserver) {
+      new ResizeObserver(function () { viewer.set_3d_pane_size(); }).observe(pane);
+    }
+    if (opts.gui === "hidden") { viewer.gui.domElement.style.display = "none"; }
+    viewer.gui.domElement.style.zIndex = "2";
+    box.lynxlabViewer = viewer;
+    return viewer;
+  }
+  function addLoopToggle(viewer, opts) {
+    var an = viewer.animator;
+    if (!an || !an.actions.length) { return; }
+    var folder = an.folder.__folders && an.folder.__folders["default"];
+    var THREE = window.MeshCat.THREE || {};
+    var state = {loop: opts.loop !== false};
+    if (folder && !folder.__lynxlabLoop) {
+      folder.__lynxlabLoop = true;
+      folder.add(state, "loop").onChange(function (v) {
+        an.actions.forEach(function (a) {
+          a.setLoop(v ? (THREE.LoopRepeat || 2201) : (THREE.LoopOnce || 2200), v ? Infinity : 1);
+        });
+        if (v && !an.playing) { an.play(); }
+      });
+    }
+    if (opts.gui !== "hidden") {
+      viewer.gui.open();
+      var scene = viewer.gui.__folders && viewer.gui.__folders["Scene"];
+      if (scene) { scene.close(); }
+    }
+  }
+  function apply(box, viewer, buffers, opts, seq) {
+    for (var i = 0; i < buffers.length; i++) {
+      viewer.handle_command_bytearray(u8(buffers[i]));
+    }
+    addLoopToggle(viewer, opts || {});
+    viewer.set_dirty();
+    // test hook: when the frame holding these commands has been drawn
+    requestAnimationFrame(function () {
+      requestAnimationFrame(function () {
+        box.setAttribute("data-lynxlab-seq", String(seq === undefined ? 0 : seq));
+        box.setAttribute("data-lynxlab-rendered-at", String(Date.now()));
+      });
+    });
+  }
+  function mountStatic(id, opts) {
+    var box = document.getElementById(id);
+    if (!box || box.lynxlabViewer) { return; }
+    var go = function () {
+      if (box.lynxlabViewer) { return; }
+      if (!window.MeshCat) {
+        box.insertAdjacentHTML("beforeend", "<p style='padding:1em'>The 3D viewer script " +
+          "(lynxlab-meshcat/meshcat-viewer.js) is not loaded on this page.</p>");
+        console.warn("lynxlab: window.MeshCat missing; enable lynxlab.viz.sphinx_meshcat");
+        return;
+      }
+      var data = JSON.parse(box.querySelector("script.lynxlab-meshcat-cmds").textContent);
+      var viewer = mount(box, opts);
+      apply(box, viewer, data.map(b64), opts, 0);
+    };
+    if (window.MeshCat || document.readyState === "complete") { go(); }
+    else { window.addEventListener("load", go); }
+  }
+  window.lynxlabMeshcat = {b64: b64, u8: u8, mount: mount, apply: apply,
+                           mountStatic: mountStatic};
+})();
+"""
+
+
+def _box_style(height: int) -> str:
+    return (f"position:relative;width:100%;height:{int(height)}px;overflow:hidden;"
+            "border:1px solid #d0d4da;border-radius:4px;margin:0.5em 0;")
+
+
+def embed_html(buffers, *, height: int = 420, gui: str = "closed", loop: bool = True,
+               caption: str | None = None, inline_viewer: bool = False) -> str:
+    """HTML for one scene: its command buffers and the mount call.
+
+    Parameters
+    ----------
+    buffers : sequence of bytes
+        meshcat command buffers (:meth:`lynxlab.viz.scene.SceneState.buffers`).
+    height : int
+        Viewer height in CSS pixels (the width fills the column).
+    gui : {"closed", "hidden", "open"}
+        meshcat's control panel (an animation always opens its play controls).
+    caption : str, optional
+        HTML shown under the viewer.
+    inline_viewer : bool
+        Inline the viewer bundle (~0.85 MB) for a standalone file; otherwise the page
+        must load :data:`ASSET_NAME` (the Sphinx extension does).
+    """
+    if gui not in ("closed", "hidden", "open"):
+        raise ValueError(f"gui must be 'closed', 'hidden' or 'open', got {gui!r}")
+    if not (50 <= int(height) <= 4000):
+        raise ValueError(f"height must be between 50 and 4000 px, got {height!r}")
+    uid = f"lynxlab-meshcat-{next(_counter)}-{id(buffers) & 0xFFFFFF:06x}"
+    data = json.dumps([base64.b64encode(bytes(b)).decode("ascii") for b in buffers])
+    data = data.replace("</", "<\\/")
+    opts = json.dumps({"gui": gui, "loop": bool(loop)})
+    parts = []
+    if inline_viewer:
+        parts.append(f"<script>{viewer_js()}</script>")
+    parts.append(
+        f'<div class="lynxlab-meshcat" id="{uid}" style="{_box_style(height)}">'
+        f'<script type="application/json" class="lynxlab-meshcat-cmds">{data}</script></div>'
+        f"<script>{MOUNT_JS}\nwindow.lynxlabMeshcat.mountStatic({json.dumps(uid)}, {opts});"
+        "</script>")
+    if caption:
+        parts.append(f'<div class="lynxlab-meshcat-caption" style="font-size:90%;'
+                     f'margin:-0.2em 0 0.8em 0">{caption}</div>')
+    return "\n".join(parts)
+
+
+class StaticScene:
+    """A snapshot of a scene for the static book: displays as an offline 3D viewer.
+
+    ``_repr_html_`` gives :func:`embed_html` (viewer asset shipped by the book);
+    :meth:`save` writes a standalone page with the viewer inlined.
+    """
+
+    def __init__(self, buffers, *, height: int = 420, gui: str = "closed", loop: bool = True,
+                 caption: str | None = None):
+        self.buffers = [bytes(b) for b in buffers]
+        self.height, self.gui, self.loop, self.caption = height, gui, loop, caption
+
+    @property
+    def nbytes(self) -> int:
+        """Size of the embed's HTML in bytes (without the shared viewer asset)."""
+        return len(self._repr_html_().encode("utf-8"))
+
+    def _repr_html_(self) -> str:
+        return embed_html(self.buffers, height=self.height, gui=self.gui, loop=self.loop,
+                          caption=self.caption)
+
+    def standalone_html(self, title: str = "lynxlab 3D") -> str:
+        body = embed_html(self.buffers, height=self.height, gui=self.gui, loop=self.loop,
+                          caption=self.caption, inline_viewer=True)
+        return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}"
+                f"</title></head><body style='margin:0 1em'>{body}</body></html>")
+
+    def save(self, path) -> Path:
+        """Write a standalone HTML file (viewer inlined, works offline)."""
+        path = Path(path)
+        path.write_text(self.standalone_html(), encoding="utf-8")
+        return path
+
+    def __repr__(self) -> str:
+        return f"<StaticScene: {len(self.buffers)} commands, {self.nbytes} bytes of HTML>"
