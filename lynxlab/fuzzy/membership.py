@@ -313,8 +313,12 @@ def evenly_spaced_terms(lo, hi, names, overlap=1.0, shape="trimf"):
     terms = []
     for k, (name, p) in enumerate(zip(names, peaks, strict=True)):
         if shape == "trimf":
-            a = p if k == 0 else p - h
-            c = p if k == n - 1 else p + h
+            if overlap == 1.0:  # exactly the neighbours' peaks (a partition of unity)
+                a = p if k == 0 else peaks[k - 1]
+                c = p if k == n - 1 else peaks[k + 1]
+            else:
+                a = p if k == 0 else p - h
+                c = p if k == n - 1 else p + h
             terms.append(Term(name, "trimf", (a, p, c)))
         elif shape == "gaussmf":
             terms.append(Term(name, "gaussmf", (p, h / 2.0)))

@@ -1,0 +1,301 @@
+"""An exact fast path for Mamdani/Larsen systems with piecewise-linear terms.
+
+When every output term is a triangle or a trapezoid, the aggregated output
+set ``max_t min(s_t, mu_t(u))`` (or ``max_t s_t mu_t(u)``) is itself
+piecewise linear. Its kinks can only be
+
+* the terms' vertices and the universe bounds (fixed),
+* where a clip level ``s_t`` meets a rising or falling edge (min), and
+* where the lines of two overlapping terms cross,
+
+so evaluating the aggregate exactly at all those candidate points and
+integrating the trapezoids between them (:func:`lynxlab.fuzzy.defuzz.segment_moments`)
+gives the centroid of the true set with no universe sampling at all -- to
+rounding error. :class:`FastMamdani` wraps a :class:`~lynxlab.fuzzy.inference.MamdaniSystem`
+and evaluates it this way, vectorised over leading dimensions, with the same
+no-fire policy and input clipping. It is what the thesis FLC runs on in a
+simulation; the dense system stays the readable reference.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .inference import MamdaniSystem
+
+__all__ = ["FastMamdani", "pl_params"]
+
+
+def pl_params(term):
+    """``(a, b, c, d)`` of a triangle (``c -> b``, ``d -> c``) or trapezoid."""
+    p = term.params
+    if term.shape == "trimf":
+        return p[0], p[1], p[1], p[2]
+    if term.shape == "trapmf":
+        return p
+    raise ValueError(f"term {term.name!r}: shape {term.shape!r} is not piecewise linear")
+
+
+class _PL:
+    """Vectorised piecewise-linear terms of one variable."""
+
+    def __init__(self, var):
+        P = np.array([pl_params(t) for t in var.terms], dtype=float)  # (n, 4)
+        self.a, self.b, self.c, self.d = P.T
+        self.rise = self.b > self.a
+        self.fall = self.d > self.c
+        with np.errstate(divide="ignore"):
+            self.kr = np.where(self.rise, 1.0 / np.where(self.rise, self.b - self.a, 1.0), 0.0)
+            self.kf = np.where(self.fall, 1.0 / np.where(self.fall, self.d - self.c, 1.0), 0.0)
+        self.lo, self.hi = var.lo, var.hi
+
+    def mu(self, x):
+        """Memberships ``(..., n)`` at ``x`` (``(...,)`` or broadcastable ``(..., n)``).
+
+        Identical expressions to :func:`~lynxlab.fuzzy.membership.trimf` /
+        ``trapmf``: ``(x - a)/(b - a)`` on the rise, ``(d - x)/(d - c)`` on the fall.
+        """
+        r = np.where(self.rise, (x - self.a) * self.kr, np.where(x >= self.a, 1.0, 0.0))
+        f = np.where(self.fall, (self.d - x) * self.kf, np.where(x <= self.d, 1.0, 0.0))
+        return np.clip(np.minimum(r, f), 0.0, 1.0)
+
+    def mu_exact(self, x):
+        r = np.where(self.rise, (x - self.a) / np.where(self.rise, self.b - self.a, 1.0),
+                     np.where(x >= self.a, 1.0, 0.0))
+        f = np.where(self.fall, (self.d - x) / np.where(self.fall, self.d - self.c, 1.0),
+                     np.where(x <= self.d, 1.0, 0.0))
+        return np.clip(np.minimum(r, f), 0.0, 1.0)
+
+
+class FastMamdani:
+    """Exact centroid evaluation of a piecewise-linear :class:`MamdaniSystem`.
+
+    Parameters
+    ----------
+    system : MamdaniSystem
+        Inputs and outputs with triangle/trapezoid terms only, ``defuzz="centroid"``.
+    force_generic : bool
+        Use the candidate-point algorithm even where the closed form for a
+        triangular partition (neighbouring peaks, memberships summing to one)
+        applies -- for testing one against the other.
+
+    Examples
+    --------
+    >>> fast = FastMamdani(system)            # doctest: +SKIP
+    >>> (u,) = fast.evaluate(e, de)           # same as system.evaluate, exactly
+    """
+
+    def __init__(self, system: MamdaniSystem, force_generic: bool = False):
+        if system.defuzz != "centroid":
+            raise ValueError(
+                f"FastMamdani is exact for defuzz='centroid' only, got {system.defuzz!r}; "
+                "evaluate the MamdaniSystem itself for the other methods"
+            )
+        self.system = system
+        self._force_generic = bool(force_generic)
+        self.ins = [_PL(v) for v in system.inputs]
+        self.outs = [_PL(v) for v in system.outputs]
+        self._ant = system._ant
+        self._cons = [C.astype(bool) for C in system._cons]
+        self._w = system._weights
+        self._allw1 = bool(np.all(self._w == 1.0))
+        self._prep_outputs()
+        self._prep_cells()
+
+    def _prep_cells(self):
+        """Cell table for the common case: triangular partitions on every input,
+        one rule per cell of the input grid, unit weights. Then at most
+        ``2**n_inputs`` rules fire and they are found by index arithmetic."""
+        self._cells = None
+        sysm = self.system
+        rus = [self._is_ruspini(pl) for pl in self.ins]
+        if (self._force_generic or any(r is None for r in rus) or not self._allw1
+                or (self._ant < 0).any() or len(self.ins) > 3):
+            return
+        shape = tuple(pl.a.size for pl in self.ins)
+        tables = []
+        for C in self._cons:
+            T = np.full(shape, -1, dtype=int)
+            for r, idx in enumerate(self._ant):
+                hit = np.flatnonzero(C[r])
+                if hit.size:
+                    if T[tuple(idx)] >= 0:
+                        return  # two rules in one cell: use the general path
+                    T[tuple(idx)] = hit[0]
+            tables.append(T)
+        self._cells = (rus, tables, [np.arange(C.shape[1]) for C in self._cons],
+                       sysm.and_op == "min")
+
+    def _strengths_cells(self, xs):
+        rus, tables, aranges, use_min = self._cells
+        d = len(xs)
+        W, idx = None, []
+        for i, ((p0, _h), pl, xi) in enumerate(zip(rus, self.ins, xs, strict=True)):
+            k = np.minimum(np.searchsorted(pl.b, xi, side="right") - 1, p0.size - 1)
+            k = np.maximum(k, 0)
+            lo, hi = pl.b[k], pl.b[k + 1]
+            # the same expressions as trimf: falling edge of term k, rising edge of k+1
+            mu = np.stack(((hi - xi) / (hi - lo), (xi - lo) / (hi - lo)), axis=-1)
+            mu = np.minimum(np.maximum(mu, 0.0), 1.0)
+            shape = mu.shape[:-1] + tuple(2 if j == i else 1 for j in range(d))
+            mu = mu.reshape(shape)
+            W = mu if W is None else (np.minimum(W, mu) if use_min else W * mu)
+            idx.append(k.reshape(k.shape + (1,) * d) + np.arange(2).reshape(shape[-d:]))
+        W = W.reshape(W.shape[:-d] + (-1,))[..., None]  # (..., 2**d, 1)
+        out = []
+        for T, ar in zip(tables, aranges, strict=True):
+            t = T[tuple(idx)].reshape(W.shape[:-1] + (1,))
+            out.append((W * (t == ar)).max(axis=-2))
+        return out
+
+    def _prep_outputs(self):
+        self._static, self._pairs, self._ruspini = [], [], []
+        for o in self.outs:
+            self._ruspini.append(self._is_ruspini(o))
+            n = o.a.size
+            pts = np.concatenate([o.a, o.b, o.c, o.d, [o.lo, o.hi]])
+            self._static.append(np.unique(np.clip(pts, o.lo, o.hi)))
+            # pairs of terms whose supports overlap (their lines may cross)
+            pairs = [(i, j) for i in range(n) for j in range(i + 1, n)
+                     if min(o.d[i], o.d[j]) > max(o.a[i], o.a[j])]
+            self._pairs.append(np.array(pairs, dtype=int).reshape(-1, 2))
+
+    @staticmethod
+    def _is_ruspini(o):
+        """Triangles, each reaching exactly the peaks of its neighbours, ends at lo/hi."""
+        p = o.b
+        tol = 1e-12 * (o.hi - o.lo)
+
+        def same(x, y):
+            return bool(np.all(np.abs(np.asarray(x) - np.asarray(y)) <= tol))
+
+        if p.size < 2 or not same(o.b, o.c) or np.any(np.diff(p) <= 0):
+            return None
+        if not same([p[0], p[-1], o.a[0], o.d[-1]], [o.lo, o.hi, o.lo, o.hi]):
+            return None
+        if not (same(o.a[1:], p[:-1]) and same(o.d[:-1], p[1:])):
+            return None
+        return p[:-1].copy(), np.diff(p)
+
+    # ------------------------------------------------------------------
+    def _inputs(self, x):
+        sysm = self.system
+        if len(x) != len(sysm.inputs):
+            raise TypeError(f"{sysm.name}: expected {len(sysm.inputs)} inputs, got {len(x)}")
+        arrs = np.broadcast_arrays(*[np.asarray(xi, dtype=float) for xi in x])
+        out = []
+        for v, xi in zip(sysm.inputs, arrs, strict=True):
+            if np.isnan(xi).any():
+                raise ValueError(f"input {v.name!r} contains NaN")
+            out.append(np.clip(xi, v.lo, v.hi) if sysm.clip_inputs else v.check(xi))
+        return out
+
+    def term_strengths(self, *x):
+        """Per output ``(..., n_terms)`` max firing per consequent term (as the system)."""
+        xs = self._inputs(x)
+        if self._cells is not None:
+            return self._strengths_cells(xs)
+        w = None
+        for pl, xi, idx in zip(self.ins, xs, self._ant.T, strict=True):
+            mu = pl.mu_exact(xi[..., None])
+            if (idx < 0).any():
+                mu = np.concatenate([mu, np.ones(mu.shape[:-1] + (1,))], axis=-1)
+            m = mu[..., idx]
+            if w is None:
+                w = m
+            elif self.system.and_op == "min":
+                w = np.minimum(w, m)
+            else:
+                w = w * m
+        if not self._allw1:
+            w = w * self._w
+        return [np.where(C, w[..., :, None], 0.0).max(axis=-2) for C in self._cons]
+
+    def _centroid_ruspini(self, k, s):
+        """Closed-form area and moment per interval between neighbouring peaks.
+
+        On ``[p_k, p_k+1]`` with ``v = (u - p_k)/h`` the set is
+        ``max(f1(v), f2(v))`` with ``f1 = min(a, 1 - v)``, ``f2 = min(b, v)``
+        (Mamdani) or ``f1 = a (1 - v)``, ``f2 = b v`` (Larsen), ``a, b`` the
+        strengths of the two terms. ``f1`` falls, ``f2`` rises, so the set is
+        ``f1`` left of their crossing ``v*`` and ``f2`` right of it; both
+        pieces integrate in closed form.
+        """
+        p0, h = self._ruspini[k]
+        a, b = s[..., :-1], s[..., 1:]
+        if self.system.implication == "min":
+            m = np.minimum(np.minimum(a, b), 0.5)
+            vs = np.where(m == a, a, np.where(m == b, 1.0 - b, 0.5))
+            q = np.minimum(vs, 1.0 - a)
+            vs2, q2 = vs * vs, q * q
+            I1 = a * q + (vs - q) - 0.5 * (vs2 - q2)
+            J1 = 0.5 * a * q2 + 0.5 * (vs2 - q2) - (vs2 * vs - q2 * q) / 3.0
+            r = np.maximum(vs, b)
+            r2 = r * r
+            I2 = 0.5 * (r2 - vs2) + b * (1.0 - r)
+            J2 = (r2 * r - vs2 * vs) / 3.0 + 0.5 * b * (1.0 - r2)
+        else:
+            ab = a + b
+            vs = np.where(ab > 0, a / np.where(ab > 0, ab, 1.0), 0.0)
+            vs2 = vs * vs
+            I1 = a * (vs - 0.5 * vs2)
+            J1 = a * (0.5 * vs2 - vs2 * vs / 3.0)
+            I2 = 0.5 * b * (1.0 - vs2)
+            J2 = b * (1.0 - vs2 * vs) / 3.0
+        Av, Mv = I1 + I2, J1 + J2
+        A = (h * Av).sum(-1)
+        M = (h * (p0 * Av + h * Mv)).sum(-1)
+        fired = A > 0
+        return np.where(fired, M / np.where(fired, A, 1.0), self.system.no_fire[k])
+
+    def _centroid(self, k, s):
+        if self._ruspini[k] is not None and not self._force_generic:
+            return self._centroid_ruspini(k, s)
+        return self._centroid_generic(k, s)
+
+    def _centroid_generic(self, k, s):
+        o, pairs = self.outs[k], self._pairs[k]
+        lead = s.shape[:-1]
+        mn = self.system.implication == "min"
+        # line families per term: rise, fall, top (y = alpha u + beta)
+        a, b, c, d = o.a, o.b, o.c, o.d
+        ar = np.where(o.rise, 1.0 / np.where(o.rise, b - a, 1.0), 0.0)
+        af = np.where(o.fall, -1.0 / np.where(o.fall, d - c, 1.0), 0.0)
+        if mn:
+            # clip points where s meets the edges
+            dyn = [a + s * (b - a), d - s * (d - c)]
+            al = np.broadcast_to(np.stack([ar, af, np.zeros_like(ar)], -1), lead + (a.size, 3))
+            be = np.stack([np.broadcast_to(-a * ar, s.shape),
+                           np.broadcast_to(-d * af, s.shape), s], -1)
+        else:
+            dyn = []
+            al = np.stack([s * ar, s * af, s], -1)
+            al = al.copy()
+            al[..., 2] = 0.0
+            be = np.stack([-s * a * ar, -s * d * af, s * np.where((c > b), 1.0, 0.0)], -1)
+        i, j = pairs[:, 0], pairs[:, 1]
+        ai, bi = al[..., i, :, None], be[..., i, :, None]   # (..., P, 3, 1)
+        aj, bj = al[..., j, None, :], be[..., j, None, :]   # (..., P, 1, 3)
+        den = ai - aj
+        ok = np.abs(den) > 1e-300
+        cross = np.where(ok, (bj - bi) / np.where(ok, den, 1.0), o.lo).reshape(lead + (-1,))
+        pts = [np.broadcast_to(self._static[k], lead + self._static[k].shape), cross, *dyn]
+        u = np.sort(np.clip(np.concatenate(pts, axis=-1), o.lo, o.hi), axis=-1)
+        mu = o.mu_exact(u[..., None, :].swapaxes(-1, -2)).swapaxes(-1, -2)  # (..., n, P)
+        if mn:
+            agg = np.minimum(s[..., :, None], mu).max(axis=-2)
+        else:
+            agg = (s[..., :, None] * mu).max(axis=-2)
+        u0, u1 = u[..., :-1], u[..., 1:]
+        y0, y1 = agg[..., :-1], agg[..., 1:]
+        du = u1 - u0
+        A = (0.5 * du * (y0 + y1)).sum(-1)
+        M = (du / 6.0 * (y0 * (2 * u0 + u1) + y1 * (u0 + 2 * u1))).sum(-1)
+        fired = A > 0
+        return np.where(fired, M / np.where(fired, A, 1.0), self.system.no_fire[k])
+
+    def evaluate(self, *x) -> tuple:
+        """Crisp outputs, one array per output (exact centroid; no-fire -> system.no_fire)."""
+        return tuple(self._centroid(k, s) for k, s in enumerate(self.term_strengths(*x)))
+
+    __call__ = evaluate

@@ -1,0 +1,243 @@
+"""The thesis's fuzzy logic controller (Sec. 4.3, Figs. 4.8-4.9, Table C.2).
+
+What this module holds
+----------------------
+* :func:`rule_table` -- Table C.2 as data (``(e term, de term) -> u term``),
+  or the same table at 5 terms (its NB/NS/ZE/PS/PB cells).
+* :func:`thesis_flc_system` -- the Mamdani system: inputs ``e`` in
+  ``[-160, 160]`` and ``de`` in ``[-100, 100]``, output ``u`` in
+  ``[-160, 160]`` (:data:`lynxlab.thesis.FLC_UNIVERSES`), seven evenly spread
+  triangles NB..PB on each, min AND, min implication, max aggregation,
+  centroid (Sec. 4.3.1-4.3.4).
+* :class:`FuzzyController` -- a fuzzy PD controller per the course's protocol
+  (``reset(n)``, ``step(r, y, dt)``, ``telemetry()``) with the scaling factors
+  ``k_e``, ``k_de``, ``k_u`` of Sec. 4.3; :func:`thesis_flc` builds it with the
+  exact fast path (:class:`lynxlab.fuzzy.fast.FastMamdani`).
+
+Units and signals
+-----------------
+The controller sees the joint error ``e = r - y`` in rad and its rate
+``de/dt`` in rad/s (backward difference over one sample; zero on the first
+sample after ``reset``, so a step in ``r`` gives no derivative kick). The
+fuzzy inputs are ``E = k_e e`` and ``DE = k_de de/dt``; by default
+``k_e = 180/pi`` (the universe of ``e`` is read as degrees -- it covers the
+largest Chapter 6 move, 120 deg) and ``k_de = 0.1 * 180/pi`` (``DE = 100`` is
+1000 deg/s). The crisp fuzzy output ``U`` is in the abstract units of its
+universe; the armature voltage is ``v_a = k_u U`` with ``k_u = 0.25`` V per
+unit by default (``U = 160`` is 40 V), which is what the FLC drives. These
+defaults are our choices (the thesis prints no scaling factors); the book
+shows how they were chosen and what changing them does.
+
+Policies
+--------
+* Table C.2 fills 36 of the 49 ``(e, de)`` cells (Chapter 7 says 30 rules:
+  :data:`lynxlab.thesis.CH7_FLC_RULE_COUNT`). With evenly spread triangles
+  there are regions where no rule fires, e.g. ``e`` PB only and ``de`` PS
+  only. There the output is the middle of the ``u`` universe, ``U = 0``, as
+  MATLAB's Fuzzy Logic Toolbox returns (``no_fire="middle"``); or the
+  controller holds its previous output (``no_fire="hold"``).
+* Inputs outside a universe are clipped to it (the edge terms saturate).
+* NaN measurements raise ValueError (they are never turned into a voltage).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import thesis
+from .inference import MamdaniSystem, rules_from_table
+from .membership import Variable, evenly_spaced_terms
+
+__all__ = [
+    "TERMS5", "TERMS7", "rule_table", "thesis_flc_system", "FuzzyController", "thesis_flc",
+    "DEFAULT_K_E", "DEFAULT_K_DE", "DEFAULT_K_U", "no_fire_cells",
+]
+
+TERMS7 = thesis.TERMS7
+TERMS5 = ("NB", "NS", "ZE", "PS", "PB")
+#: rad -> deg: the e universe [-160, 160] read as degrees.
+DEFAULT_K_E = 180.0 / math.pi
+#: rad/s -> "0.1 s worth of deg/s": DE = 100 at 1000 deg/s.
+DEFAULT_K_DE = 0.1 * 180.0 / math.pi
+#: volts per unit of the u universe (U = 160 -> 40 V).
+DEFAULT_K_U = 0.25
+
+
+def rule_table(n_terms: int = 7) -> dict:
+    """The FLC rule base as ``{(e term, de term): u term}``.
+
+    ``n_terms=7`` is Table C.2 exactly (36 rules). ``n_terms=5`` keeps the
+    cells of Table C.2 whose three terms are all among NB, NS, ZE, PS, PB --
+    the same table read at coarser resolution (21 rules) -- used by the tuner.
+    """
+    if n_terms == 7:
+        return dict(thesis.TABLE_C_2)
+    if n_terms == 5:
+        return {k: v for k, v in thesis.TABLE_C_2.items()
+                if k[0] in TERMS5 and k[1] in TERMS5 and v in TERMS5}
+    raise ValueError(f"n_terms must be 5 or 7, got {n_terms}")
+
+
+def thesis_flc_system(n_terms: int = 7, overlap: float = 1.0, and_op: str = "min",
+                      implication: str = "min", defuzz: str = "centroid",
+                      resolution: int = 2001, universes=None) -> MamdaniSystem:
+    """The Sec. 4.3 / Table C.2 fuzzy system (see module docstring).
+
+    Parameters
+    ----------
+    n_terms : 5 or 7
+        Terms per variable (7 in the thesis).
+    overlap : float
+        Half-width of each triangle in units of the peak spacing (1: each
+        reaches its neighbours' peaks, Fig. 4.8).
+    and_op, implication, defuzz, resolution
+        As :class:`~lynxlab.fuzzy.inference.MamdaniSystem`; ``implication="prod"``
+        is Larsen's method.
+    universes : mapping, optional
+        ``{"e": (lo, hi), "de": ..., "u": ...}``; default :data:`lynxlab.thesis.FLC_UNIVERSES`.
+    """
+    names = TERMS7 if n_terms == 7 else TERMS5
+    table = rule_table(n_terms)
+    U = dict(thesis.FLC_UNIVERSES if universes is None else universes)
+    variables = {}
+    for key in ("e", "de", "u"):
+        lo, hi = U[key]
+        variables[key] = Variable(key, lo, hi, evenly_spaced_terms(lo, hi, names, overlap),
+                                  check_coverage=overlap >= 1.0)
+    return MamdaniSystem([variables["e"], variables["de"]], [variables["u"]],
+                         rules_from_table(table), and_op=and_op, implication=implication,
+                         defuzz=defuzz, resolution=resolution, name=f"FLC{n_terms}")
+
+
+def no_fire_cells(n_terms: int = 7) -> list:
+    """``(e term, de term)`` cells of the rule table that hold no rule."""
+    names = TERMS7 if n_terms == 7 else TERMS5
+    table = rule_table(n_terms)
+    return [(e, de) for de in names for e in names if (e, de) not in table]
+
+
+class FuzzyController:
+    """A fuzzy PD controller: ``v_a = k_u * FLC(k_e e, k_de de/dt)`` (Sec. 4.3, Fig. 4.6).
+
+    Parameters
+    ----------
+    system : MamdaniSystem
+        Two inputs (error, error rate), one output.
+    k_e, k_de, k_u : float or (n,) array
+        Scaling factors (see module docstring for units). Positive.
+    fast : bool or "auto"
+        Evaluate with :class:`~lynxlab.fuzzy.fast.FastMamdani` (exact
+        centroid). ``"auto"`` (default) uses it when the system allows it
+        (piecewise-linear terms, centroid), the dense system otherwise.
+    no_fire : {"system", "hold"}
+        Where no rule fires: the system's value (``U = 0``) or hold the last
+        output.
+    u_limit : float, optional
+        Clip the voltage to ``+-u_limit``.
+    """
+
+    def __init__(self, system: MamdaniSystem, k_e=DEFAULT_K_E, k_de=DEFAULT_K_DE,
+                 k_u=DEFAULT_K_U, fast="auto", no_fire="system", u_limit=None):
+        if len(system.inputs) != 2 or len(system.outputs) != 1:
+            raise ValueError("FuzzyController needs a system with inputs (e, de) and one output")
+        for name, k in (("k_e", k_e), ("k_de", k_de), ("k_u", k_u)):
+            k = np.asarray(k, dtype=float)
+            if not (np.all(np.isfinite(k)) and np.all(k > 0)):
+                raise ValueError(f"{name} must be finite and > 0, got {k!r}")
+        if no_fire not in ("system", "hold"):
+            raise ValueError(f"no_fire must be 'system' or 'hold', got {no_fire!r}")
+        self.system = system
+        self.k_e, self.k_de, self.k_u = (np.asarray(k, dtype=float) for k in (k_e, k_de, k_u))
+        self.no_fire = no_fire
+        self.u_limit = None if u_limit is None else float(u_limit)
+        self._engine = system
+        if fast:
+            from .fast import FastMamdani
+            try:
+                self._engine = FastMamdani(system)
+            except ValueError:
+                if fast is True:
+                    raise
+        self.fast = self._engine is not system
+        self.reset(1)
+
+    def reset(self, n: int) -> None:
+        """Clear the state for ``n`` joints."""
+        n = int(n)
+        if n < 1:
+            raise ValueError(f"n must be >= 1, got {n}")
+        self.n = n
+        self._e_prev = None
+        self._u_prev = np.zeros(n)
+        self._tele = {k: np.zeros(n) for k in ("E", "dE", "U", "fired")}
+
+    def fuzzy_output(self, E, DE):
+        """Crisp ``U`` and "some rule fired" for scaled inputs ``E``, ``DE``."""
+        S = self._engine.term_strengths(E, DE)[0]
+        fired = S.max(-1) > 0
+        if self.fast:
+            U = self._engine._centroid(0, S)
+        else:
+            U = self.system.evaluate(E, DE)[0]
+        return U, fired
+
+    def step(self, r, y, dt):
+        """One sample: reference ``r`` and angle ``y`` in rad (n,), ``dt`` in s -> volts (n,)."""
+        r = np.asarray(r, dtype=float)
+        y = np.asarray(y, dtype=float)
+        if np.isnan(r).any() or np.isnan(y).any():
+            raise ValueError("FuzzyController.step: r or y contains NaN")
+        dt = float(dt)
+        if not dt > 0:
+            raise ValueError(f"dt must be > 0, got {dt}")
+        e = np.broadcast_to(r - y, (self.n,))
+        de = np.zeros(self.n) if self._e_prev is None else (e - self._e_prev) / dt
+        self._e_prev = e.copy()
+        E, DE = self.k_e * e, self.k_de * de
+        U, fired = self.fuzzy_output(E, DE)
+        u = self.k_u * U
+        if self.no_fire == "hold":
+            u = np.where(fired, u, self._u_prev)
+        if self.u_limit is not None:
+            u = np.clip(u, -self.u_limit, self.u_limit)
+        self._u_prev = u
+        t = self._tele
+        t["E"], t["dE"], t["U"], t["fired"] = E, DE, U, fired.astype(float)
+        return u
+
+    def telemetry(self) -> dict:
+        """Scaled inputs ``E``, ``dE``, crisp ``U`` and ``fired`` (1/0) of the last step."""
+        return {k: np.array(v, dtype=float) for k, v in self._tele.items()}
+
+    def surface(self, E, DE):
+        """The control surface ``U(E, DE)`` in fuzzy units (vectorised)."""
+        return self.fuzzy_output(np.asarray(E, float), np.asarray(DE, float))[0]
+
+    def structure(self) -> dict:
+        """The fuzzy system's plain-data structure plus the scaling factors."""
+        d = self.system.structure()
+        d["scaling"] = {"k_e": self.k_e.tolist(), "k_de": self.k_de.tolist(),
+                        "k_u": self.k_u.tolist()}
+        return d
+
+    def __repr__(self):
+        return (f"FuzzyController({self.system!r}, k_e={self.k_e}, k_de={self.k_de}, "
+                f"k_u={self.k_u}, fast={self.fast})")
+
+
+def thesis_flc(k_e=DEFAULT_K_E, k_de=DEFAULT_K_DE, k_u=DEFAULT_K_U, *, n_terms: int = 7,
+               overlap: float = 1.0, implication: str = "min", defuzz: str = "centroid",
+               no_fire: str = "system", u_limit=None, fast="auto") -> FuzzyController:
+    """The Table C.2 FLC as a controller per the protocol (usable in ``run_ijc``).
+
+    Examples
+    --------
+    >>> from lynxlab.ijc import run_ijc
+    >>> res = run_ijc(thesis_flc())      # doctest: +SKIP
+    """
+    system = thesis_flc_system(n_terms=n_terms, overlap=overlap, implication=implication,
+                               defuzz=defuzz)
+    return FuzzyController(system, k_e=k_e, k_de=k_de, k_u=k_u, fast=fast, no_fire=no_fire,
+                           u_limit=u_limit)
