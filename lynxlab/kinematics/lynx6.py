@@ -134,10 +134,10 @@ class Lynx6(DHRobot):
     joint_names: tuple = _JOINT_NAMES
 
     def __post_init__(self):
+        if len(tuple(self.links)) != 5:
+            raise ValueError(f"Lynx6 needs 5 DH rows, got {len(tuple(self.links))}")
         super().__post_init__()
         L = self.links
-        if len(L) != 5:
-            raise ValueError(f"Lynx6 needs 5 DH rows, got {len(L)}")
         for i, (lk, al) in enumerate(zip(L, _ALPHAS, strict=True)):
             if abs(lk.alpha - al) > 1e-12:
                 raise ValueError(
