@@ -1,0 +1,184 @@
+"""Fuzzy PID structures of Sec. 4.4 (Figs. 4.12-4.17) and Fig. 4.16 recomputed.
+
+Controllers (all per the course's protocol, inputs in rad, output in volts):
+
+* fuzzy PD -- :class:`lynxlab.fuzzy.flc.FuzzyController`:
+  ``u = k_u U(k_e e, k_de de/dt)``;
+* :class:`FuzzyPI` -- the same two-input rule base with its output
+  integrated (the "cumulative sum" of Fig. 4.12): ``u = k_u int U dt``;
+* :class:`FuzzyPDPlusI` -- fuzzy PD plus a classical integral of the error,
+  ``u = FPD + Ki int e dt`` (Fig. 4.17(b)), or plus a one-input *fuzzy* I
+  (Fig. 4.17(a)), ``u = FPD + k_ui int U_I(k_e e) dt``.
+
+:func:`rule_counts` gives the number of rules of each structure for term
+counts ``N1, N2, N3`` (Sec. 4.4), and :func:`fig_4_16` runs the r = 60
+comparison of fuzzy PD and fuzzy PI on the Chapter 2 motor.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import thesis
+from .flc import DEFAULT_K_DE, DEFAULT_K_E, DEFAULT_K_U, FuzzyController, thesis_flc
+from .inference import MamdaniSystem, Rule
+from .membership import Variable, evenly_spaced_terms
+
+__all__ = ["rule_counts", "FuzzyPI", "FuzzyPDPlusI", "fuzzy_i_system", "fig_4_16",
+           "DEFAULT_K_UI"]
+
+#: integral scaling of the fuzzy PI, volts per (unit * s) -- our choice: with Table C.2
+#: the fuzzy PI is a near-double integrator (U depends mostly on e), overshooting by
+#: about 60 % for any k_ui; 0.2 settles within 3 s (see the Chapter 4 notebook)
+DEFAULT_K_UI = 0.2
+
+
+def rule_counts(N1: int = 7, N2: int = 7, N3: int = 7) -> dict:
+    """Rules needed by each fuzzy PID structure of Sec. 4.4 (terms N1 on e, N2 on de, N3 on sum e).
+
+    Returns ``{structure: (count, formula)}``.
+    """
+    for name, n in (("N1", N1), ("N2", N2), ("N3", N3)):
+        if int(n) != n or n < 1:
+            raise ValueError(f"{name} must be a positive integer, got {n}")
+    return {
+        "three inputs, coupled (Type I, eq. 4.25)": (N1 * N2 * N3, "N1 x N2 x N3"),
+        "three inputs, decoupled (Type II, eq. 4.26)": (N1 + N2 + N3, "N1 + N2 + N3"),
+        "two inputs, coupled PD + PI (Type I, eq. 4.27)": (N1 * N2 + N1 * N3,
+                                                           "N1 x N2 + N1 x N3"),
+        "two inputs, decoupled (Type II, eq. 4.28)": (N1 + N2, "N1 + N2"),
+        "fuzzy PD + fuzzy I (Fig. 4.17a)": (N1 * N2 + N1, "N1 x N2 + N1"),
+        "fuzzy PD + I (Fig. 4.17b)": (N1 * N2, "N1 x N2"),
+    }
+
+
+class FuzzyPI(FuzzyController):
+    """Fuzzy PI: the two-input FLC's output integrated, ``u = k_u int U dt`` (Fig. 4.12).
+
+    ``k_u`` is in volts per (unit * s) here. The integral is clamped at
+    ``+-u_limit`` when a limit is given (no windup beyond it).
+    """
+
+    def reset(self, n: int) -> None:
+        super().reset(n)
+        self._integral = np.zeros(self.n)
+
+    def step(self, r, y, dt):
+        r = np.asarray(r, dtype=float)
+        y = np.asarray(y, dtype=float)
+        if np.isnan(r).any() or np.isnan(y).any():
+            raise ValueError("FuzzyPI.step: r or y contains NaN")
+        dt = float(dt)
+        if not dt > 0:
+            raise ValueError(f"dt must be > 0, got {dt}")
+        e = np.broadcast_to(r - y, (self.n,))
+        de = np.zeros(self.n) if self._e_prev is None else (e - self._e_prev) / dt
+        self._e_prev = e.copy()
+        E, DE = self.k_e * e, self.k_de * de
+        U, fired = self.fuzzy_output(E, DE)
+        self._integral = self._integral + self.k_u * U * dt
+        if self.u_limit is not None:
+            self._integral = np.clip(self._integral, -self.u_limit, self.u_limit)
+        t = self._tele
+        t["E"], t["dE"], t["U"], t["fired"] = E, DE, U, fired.astype(float)
+        return self._integral.copy()
+
+
+def fuzzy_i_system(n_terms: int = 7) -> MamdaniSystem:
+    """One-input fuzzy I of Fig. 4.17(a): ``IF e is X THEN u_I is X`` (N1 rules)."""
+    from .flc import TERMS5, TERMS7
+
+    names = TERMS7 if n_terms == 7 else TERMS5
+    lo, hi = thesis.FLC_UNIVERSES["e"]
+    ulo, uhi = thesis.FLC_UNIVERSES["u"]
+    e = Variable("e", lo, hi, evenly_spaced_terms(lo, hi, names))
+    u = Variable("uI", ulo, uhi, evenly_spaced_terms(ulo, uhi, names))
+    return MamdaniSystem([e], [u], [Rule((n,), (n,)) for n in names], name="fuzzyI")
+
+
+class FuzzyPDPlusI:
+    """Fuzzy PD plus an integral action (Fig. 4.17).
+
+    Parameters
+    ----------
+    fpd : FuzzyController
+        The fuzzy PD part.
+    Ki : float
+        Classical integral gain, V/(rad s) (Fig. 4.17(b)); used when ``fuzzy_i`` is None.
+    fuzzy_i : MamdaniSystem, optional
+        One-input fuzzy I (Fig. 4.17(a)); its output is integrated with ``k_ui``.
+    k_ui : float
+        Volts per (unit * s) for the fuzzy I.
+    """
+
+    def __init__(self, fpd: FuzzyController, Ki: float = 1.0, fuzzy_i=None, k_ui: float = 0.1):
+        self.fpd, self.Ki, self.fuzzy_i, self.k_ui = fpd, float(Ki), fuzzy_i, float(k_ui)
+        if self.fuzzy_i is not None:
+            from .fast import FastMamdani
+            self._fi = FastMamdani(self.fuzzy_i)
+        self.reset(1)
+
+    def reset(self, n: int) -> None:
+        self.fpd.reset(n)
+        self.n = n
+        self._integral = np.zeros(n)
+
+    def step(self, r, y, dt):
+        u_pd = self.fpd.step(r, y, dt)
+        e = np.broadcast_to(np.asarray(r, float) - np.asarray(y, float), (self.n,))
+        if self.fuzzy_i is None:
+            self._integral = self._integral + self.Ki * e * dt
+        else:
+            UI = self._fi.evaluate(self.fpd.k_e * e)[0]
+            self._integral = self._integral + self.k_ui * UI * dt
+        return u_pd + self._integral
+
+    def telemetry(self) -> dict:
+        d = self.fpd.telemetry()
+        d["u_I"] = self._integral.copy()
+        return d
+
+
+def fig_4_16(r_deg: float | None = None, t_end: float = 3.0, dt: float = 1e-3,
+             k_e=DEFAULT_K_E, k_de=DEFAULT_K_DE, k_u=DEFAULT_K_U, k_ui=DEFAULT_K_UI,
+             motor=None, loads=()) -> dict:
+    """Fig. 4.16: fuzzy PD against fuzzy PI for a step of ``r`` on the Chapter 2 motor.
+
+    ``r`` is :data:`lynxlab.thesis.FIG_4_16` ``["r"]`` = 60, read as degrees
+    (the thesis gives no unit; the FLC's error universe is in degrees). Both
+    controllers use the Table C.2 rule base with the same input scaling; the
+    fuzzy PI integrates its output with ``k_ui`` (V per unit-second).
+    ``loads`` (``LoadStep``s) lets you add a load torque, under which a PD-type
+    controller keeps a steady-state error and a PI-type one does not.
+
+    Returns ``{"t", "r", "fpd": SimResult, "fpi": SimResult, "metrics": {...}}``
+    with rise time and steady-state error (in the units of ``r``, degrees)
+    beside the thesis's printed values.
+    """
+    from ..metrics import step_metrics
+    from ..motor import THESIS_MOTOR
+    from ..simulate import simulate
+
+    r_deg = thesis.FIG_4_16["r"] if r_deg is None else float(r_deg)
+    motor = THESIS_MOTOR if motor is None else motor
+    r = math.radians(r_deg)
+    fpd = thesis_flc(k_e, k_de, k_u)
+    fpi = FuzzyPI(fpd.system, k_e=k_e, k_de=k_de, k_u=k_ui)
+    out = {"r_deg": r_deg}
+    for name, ctl in (("fpd", fpd), ("fpi", fpi)):
+        res = simulate(motor, ctl, np.array([r]), t_end=t_end, dt=dt, loads=loads)
+        m = step_metrics(res.t, np.degrees(res.theta[:, 0]), r_deg)
+        out[name] = res
+        out[name + "_metrics"] = m
+    T = thesis.FIG_4_16
+    out["table"] = [
+        ("rise time t_r [s]", T["fpd_rise_time_s"], out["fpd_metrics"].rise_time,
+         T["fpi_rise_time_s"], out["fpi_metrics"].rise_time),
+        ("steady-state error [deg]", T["fpd_sse"], float(out["fpd_metrics"].sse),
+         T["fpi_sse"], float(out["fpi_metrics"].sse)),
+        ("overshoot [%]", None, out["fpd_metrics"].overshoot_pct, None,
+         out["fpi_metrics"].overshoot_pct),
+    ]
+    return out

@@ -1,0 +1,106 @@
+"""Operations on fuzzy sets (thesis Sec. 4.2.1 and 4.2.6, eqs. 4.3-4.12).
+
+Fuzzy sets here are membership arrays sampled on a common universe (or
+membership values of the same element). Union is max (eqs. 4.6-4.7),
+intersection min (eqs. 4.8-4.9), complement ``1 - mu`` (eq. 4.10), the
+cartesian product by min or by product (eq. 4.11) builds the relation
+``mu(u1, ..., un)`` on the product universe, and the algebraic product is
+eq. (4.12). Subset (eq. 4.3) and null set (eq. 4.4) are predicates, and
+:func:`compose` is the max-min / max-product composition of eq. (4.13).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "union", "intersection", "complement", "cartesian_product", "algebraic_product",
+    "is_subset", "is_null", "compose", "height", "support", "core", "is_normal",
+]
+
+
+def _mu(a):
+    a = np.asarray(a, dtype=float)
+    if np.isnan(a).any():
+        raise ValueError("membership contains NaN")
+    if (a < 0).any() or (a > 1).any():
+        raise ValueError("memberships must lie in [0, 1]")
+    return a
+
+
+def union(*sets):
+    """``mu_{A u B} = max(mu_A, mu_B, ...)``, eqs. (4.6)-(4.7)."""
+    if not sets:
+        raise ValueError("union needs at least one set")
+    return np.maximum.reduce([_mu(s) for s in np.broadcast_arrays(*sets)])
+
+
+def intersection(*sets):
+    """``mu_{A n B} = min(mu_A, mu_B, ...)``, eqs. (4.8)-(4.9)."""
+    if not sets:
+        raise ValueError("intersection needs at least one set")
+    return np.minimum.reduce([_mu(s) for s in np.broadcast_arrays(*sets)])
+
+
+def complement(a):
+    """``mu_{not A} = 1 - mu_A``, eq. (4.10)."""
+    return 1.0 - _mu(a)
+
+
+def cartesian_product(*sets, op="min"):
+    """Relation on ``U1 x ... x Un``: ``min`` or product of ``mu_Ai(ui)``, eq. (4.11).
+
+    Each set is a 1-D membership array on its own universe; the result has
+    shape ``(len(A1), ..., len(An))``.
+    """
+    if not sets:
+        raise ValueError("cartesian_product needs at least one set")
+    if op not in ("min", "prod"):
+        raise ValueError(f"op must be 'min' or 'prod', got {op!r}")
+    arrs = [_mu(s).ravel() for s in sets]
+    grids = np.meshgrid(*arrs, indexing="ij")
+    return np.minimum.reduce(grids) if op == "min" else np.multiply.reduce(grids)
+
+
+def algebraic_product(a, b):
+    """``mu_{A.B} = mu_A mu_B``, eq. (4.12)."""
+    return _mu(a) * _mu(b)
+
+
+def is_subset(a, b) -> bool:
+    """``A subset B`` iff ``mu_A <= mu_B`` everywhere, eq. (4.3)."""
+    return bool(np.all(_mu(a) <= _mu(b)))
+
+
+def is_null(a) -> bool:
+    """The null fuzzy set: ``mu_A = 0`` everywhere, eq. (4.4)."""
+    return bool(np.all(_mu(a) == 0))
+
+
+def compose(mu_a, relation, op="min"):
+    """``B = A o R``: ``mu_B(v) = max_u op(mu_A(u), mu_R(u, v))``, eq. (4.13)."""
+    a, R = _mu(mu_a), _mu(relation)
+    if R.ndim != 2 or R.shape[0] != a.size:
+        raise ValueError(f"relation must have shape ({a.size}, m), got {R.shape}")
+    inner = np.minimum(a[:, None], R) if op == "min" else a[:, None] * R
+    return inner.max(axis=0)
+
+
+def height(a) -> float:
+    """Largest membership (Sec. 4.2.2)."""
+    return float(_mu(a).max())
+
+
+def is_normal(a) -> bool:
+    """Some element has membership 1 (Sec. 4.2.2)."""
+    return bool(np.any(_mu(a) == 1.0))
+
+
+def support(x, a):
+    """Points of ``x`` with membership > 0 (Sec. 4.2.2)."""
+    return np.asarray(x)[_mu(a) > 0]
+
+
+def core(x, a):
+    """Points of ``x`` with membership 1 (Sec. 4.2.2)."""
+    return np.asarray(x)[_mu(a) == 1.0]
