@@ -502,7 +502,14 @@ class RootLocusDesign:
 
 def _angle(F, s) -> float:
     """Phase of F(s) in (-pi, pi]."""
-    return float(np.angle(F(s)))
+    return float(np.angle(_evalf(F, s)))
+
+
+def _evalf(F, s):
+    """``F(s)`` for a SISO TF, vectorised over ``s`` (numpy polyval, no python-control call)."""
+    num = np.asarray(F.num[0][0], float)
+    den = np.asarray(F.den[0][0], float)
+    return np.polyval(num, s) / np.polyval(den, s)
 
 
 def _on_damping_line(F, zeta, w_lo=1e-3, w_hi=None):
@@ -522,7 +529,7 @@ def _on_damping_line(F, zeta, w_lo=1e-3, w_hi=None):
 
     w_hi = 1e5 if w_hi is None else w_hi
     grid = np.geomspace(w_lo, w_hi, 4000)
-    vals = np.array([g(w) for w in grid])
+    vals = np.remainder(np.angle(_evalf(F, grid * d)) + 2 * math.pi, 2 * math.pi) - math.pi
     for k in range(len(grid) - 1):
         if vals[k] == 0:
             return float(grid[k])
@@ -539,8 +546,8 @@ def _stage(name, F_open, s_pole, zeta, K, cl_tf):
     stable = all(p.real < 0 for p in cl_poles)
     step = {"stable": stable}
     if stable:
-        T = np.linspace(0, 2.0, 20001)
-        y = np.asarray(control.step_response(cl_tf, T).outputs).ravel()
+        T = np.linspace(0, 2.0, 8001)
+        y = _fast_step(cl_tf, T)
         info = control.step_info(y, T, yfinal=1.0)
         step.update(overshoot_pct=float(info["Overshoot"]), rise_time=float(info["RiseTime"]),
                     settling_time=float(info["SettlingTime"]), peak_time=float(info["PeakTime"]))
@@ -578,7 +585,7 @@ def root_locus_design(G, *, os_pct: float = 10.0, speedup: float = 1.5,
     # 1 -- uncompensated
     w1 = _on_damping_line(Gf, zeta)
     s1 = w1 * complex(-zeta, math.sqrt(1 - zeta**2))
-    K1 = 1.0 / abs(Gf(s1))
+    K1 = 1.0 / abs(_evalf(Gf, s1))
     st1 = _stage("uncompensated", Gf, s1, zeta, K1, control.feedback(K1 * G, 1))
     # 2 -- PD
     s2 = speedup * s1
@@ -588,13 +595,13 @@ def root_locus_design(G, *, os_pct: float = 10.0, speedup: float = 1.5,
     zc = -s2.real + s2.imag / math.tan(theta_z)
     s = control.tf("s")
     Gpd = (s + zc) * G
-    K2 = 1.0 / abs(Gpd(s2))
+    K2 = 1.0 / abs(_evalf(Gpd, s2))
     st2 = _stage("pd", Gpd, s2, zeta, K2, control.feedback(K2 * Gpd, 1))
     # 3 -- PID
     Gpid = (s + zc) * (s + pi_zero) / s * G
     w3 = _on_damping_line(Gpid, zeta, w_lo=max(1e-3, 2 * pi_zero))
     s3 = w3 * complex(-zeta, math.sqrt(1 - zeta**2))
-    K3 = 1.0 / abs(Gpid(s3))
+    K3 = 1.0 / abs(_evalf(Gpid, s3))
     st3 = _stage("pid", Gpid, s3, zeta, K3, control.feedback(K3 * Gpid, 1))
     Kd, Kp, Ki = K3, K3 * (zc + pi_zero), K3 * zc * pi_zero
     return RootLocusDesign(float(Kp), float(Ki), float(Kd), float(os_pct), zeta, float(speedup),
