@@ -135,7 +135,8 @@ def evaluate(state: TunerState, motor=None) -> TunerResult:
     if stable:
         verdict = f"stable (largest |z| = {rho:.6f})"
         if s.u_limit > 0 and not lin_stable:
-            verdict = f"saturated run stayed bounded, but the linear loop is unstable (|z| = {rho:.4f})"
+            verdict = ("saturated run stayed bounded, but the linear loop is unstable "
+                       f"(|z| = {rho:.4f})")
     else:
         verdict = f"UNSTABLE (largest |z| = {rho:.4f} >= 1)"
     return TunerResult(t, np.degrees(th), u, bool(stable), poles, m, dev, verdict)
@@ -230,7 +231,8 @@ class PIDTuner:
         self.t_ours.set_text(_ours_text(res))
         self.ax1.set_title(f"Kp={s.Kp:.3g}  Ki={s.Ki:.3g}  Kd={s.Kd:.3g}  Tf={s.Tf * 1e3:.3g} ms  "
                            f"u_limit={'off' if s.u_limit == 0 else f'{s.u_limit:g} V'}  "
-                           f"load={'on' if s.load else 'off'}  ff={'on' if s.feedforward else 'off'}",
+                           f"load={'on' if s.load else 'off'}  "
+                           f"ff={'on' if s.feedforward else 'off'}",
                            fontsize=9)
         self.fig.canvas.draw_idle()
         if self._out is not None:
