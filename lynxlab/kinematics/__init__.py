@@ -5,13 +5,13 @@ Modules: :mod:`.dh` (DH rows and robots), :mod:`.euler` (ZYZ angles, eqs. 2.4 an
 :mod:`.numeric_ik` (damped least squares for any DH robot).
 """
 
-from .dh import DHLink, DHRobot, dh_transform
+from .dh import DHLink, DHRobot, dh_transform, manipulability
 from .euler import check_rotation, rot_x, rot_y, rot_z, rot_zyz, zyz_euler
 from .lynx6 import LYNX6, LYNX6_LIMITS_DEG, Lynx6, UnreachableError, check_transform, pose_error
 from .numeric_ik import IKResult, ik_numeric
 
 __all__ = [
-    "DHLink", "DHRobot", "dh_transform",
+    "DHLink", "DHRobot", "dh_transform", "manipulability",
     "rot_x", "rot_y", "rot_z", "rot_zyz", "zyz_euler", "check_rotation",
     "Lynx6", "LYNX6", "LYNX6_LIMITS_DEG", "UnreachableError", "check_transform", "pose_error",
     "IKResult", "ik_numeric",

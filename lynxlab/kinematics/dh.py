@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["DHLink", "DHRobot", "dh_transform"]
+__all__ = ["DHLink", "DHRobot", "dh_transform", "manipulability"]
 
 
 def dh_transform(theta, d, a, alpha) -> np.ndarray:
@@ -220,3 +220,15 @@ class DHRobot:
 
     def __repr__(self) -> str:
         return f"DHRobot(name={self.name!r}, n={self.n})"
+
+
+def manipulability(J) -> np.ndarray:
+    """Yoshikawa's measure ``sqrt(det(J^T J))`` (tall ``J``) or ``sqrt(det(J J^T))`` (wide).
+
+    ``J`` has shape ``(..., m, n)``; the result ``(...)`` is zero exactly where ``J``
+    loses rank (a singular configuration).
+    """
+    J = np.asarray(J, dtype=float)
+    m, n = J.shape[-2:]
+    G = np.swapaxes(J, -1, -2) @ J if m >= n else J @ np.swapaxes(J, -1, -2)
+    return np.sqrt(np.clip(np.linalg.det(G), 0.0, None))
