@@ -1,0 +1,290 @@
+"""Step-response figures (thesis section 3.2.2) and thesis-vs-ours tables.
+
+What this module holds
+----------------------
+* :func:`step_metrics` -> :class:`StepMetrics`: percent overshoot, 10-90 % rise time,
+  2 % settling time, steady-state error, peak and peak time of one step response,
+  computed by ``control.step_info`` with the final value set to the *reference*.
+* :func:`compare_table` -> :class:`CompareTable`: rows of (label, ours, thesis,
+  unit/comment) that render as HTML in Jupyter and as markdown text elsewhere.
+
+Conventions (see design.md on ``control.step_info``): a step from ``y0`` to
+``reference`` is first normalised, ``(y - y0) / (reference - y0)``, so steps from a
+non-zero start and downward steps are measured like a unit step. Crossings are the first
+samples at or past 10 % / 90 % (no interpolation: use a fine time grid); the settling
+band is +-2 % of the step size. What cannot be measured is NaN, with the ``reason``.
+"""
+
+from __future__ import annotations
+
+import html
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["StepMetrics", "step_metrics", "CompareTable", "compare_table"]
+
+
+@dataclass(frozen=True)
+class StepMetrics:
+    """Figures of one step response (thesis section 3.2.2).
+
+    Attributes
+    ----------
+    overshoot_pct : float
+        Maximum excursion beyond the reference, percent of the step size (eq. 3.10's %OS).
+    rise_time : float
+        10 % -> 90 % of the step, s.
+    settling_time : float
+        Time after which the response stays within +-2 % of the step around the reference, s.
+    sse : float
+        ``|reference - y(t_end)|`` in the units of ``y`` (the thesis's SSE).
+    peak : float
+        The value of ``y`` furthest along the step direction.
+    peak_time : float
+        When ``peak`` occurs, s.
+    reason : str
+        Empty when all figures were measured; otherwise what could not be and why.
+    """
+
+    overshoot_pct: float
+    rise_time: float
+    settling_time: float
+    sse: float
+    peak: float
+    peak_time: float
+    reason: str = ""
+
+    @property
+    def ok(self) -> bool:
+        """True when every figure is a finite number."""
+        return all(math.isfinite(v) for v in self.as_dict().values())
+
+    def as_dict(self) -> dict[str, float]:
+        """The numeric fields as a dict (for tables)."""
+        return {
+            "overshoot_pct": self.overshoot_pct,
+            "rise_time": self.rise_time,
+            "settling_time": self.settling_time,
+            "sse": self.sse,
+            "peak": self.peak,
+            "peak_time": self.peak_time,
+        }
+
+
+_NAN = float("nan")
+
+
+def _nan_metrics(reason: str) -> StepMetrics:
+    return StepMetrics(_NAN, _NAN, _NAN, _NAN, _NAN, _NAN, reason)
+
+
+def step_metrics(
+    t,
+    y,
+    reference: float,
+    y0: float = 0.0,
+    *,
+    settling_threshold: float = 0.02,
+    rise_limits: tuple[float, float] = (0.1, 0.9),
+    stable: bool = True,
+    reason: str = "",
+) -> StepMetrics:
+    """Overshoot, rise time, settling time, SSE and peak of a step ``y0 -> reference``.
+
+    Parameters
+    ----------
+    t, y : array_like (T,)
+        Time (s, increasing) and response.
+    reference : float
+        The target (final value used by ``control.step_info``).
+    y0 : float
+        The start value (e.g. the home angle). Default 0.
+    settling_threshold : float
+        Settling band as a fraction of the step size (thesis: 2 %).
+    rise_limits : (float, float)
+        Rise-time fractions (thesis: 10 % and 90 %).
+    stable, reason : bool, str
+        Pass ``SimResult.stable`` / ``.reason``: an unstable run gives NaN figures with
+        that reason.
+
+    Returns
+    -------
+    StepMetrics
+        NaN fields with a ``reason`` where a figure cannot be measured (unstable run,
+        zero step, 10 % or 90 % never reached, never settles).
+
+    Raises
+    ------
+    ValueError
+        If ``t`` and ``y`` are not equal-length 1-D arrays, ``t`` is not increasing, or
+        ``reference``/``y0`` is not finite.
+    """
+    import control
+
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if t.ndim != 1 or y.ndim != 1 or t.shape != y.shape:
+        raise ValueError(f"t and y must be 1-D of equal length, got {t.shape} and {y.shape}")
+    if t.size < 2:
+        raise ValueError("t and y need at least 2 samples")
+    if not np.all(np.diff(t) > 0):
+        raise ValueError("t must be strictly increasing")
+    for name, v in (("reference", reference), ("y0", y0)):
+        if not math.isfinite(float(v)):
+            raise ValueError(f"{name} must be finite, got {v!r}")
+    reference, y0 = float(reference), float(y0)
+    if not (0 < settling_threshold < 1):
+        raise ValueError(f"settling_threshold must be in (0, 1), got {settling_threshold!r}")
+    if not stable:
+        return _nan_metrics(reason or "unstable run")
+    if not np.all(np.isfinite(y)):
+        return _nan_metrics("response contains NaN or inf")
+    step = reference - y0
+    if step == 0:
+        return _nan_metrics("zero step (reference == y0): figures relative to the step undefined")
+
+    yn = (y - y0) / step  # unit step
+    sse = abs(reference - y[-1])
+    ipk = int(np.argmax(yn))
+    peak, peak_time = float(y[ipk]), float(t[ipk])
+    notes = []
+    try:
+        info = control.step_info(
+            yn, t, yfinal=1.0, SettlingTimeThreshold=settling_threshold,
+            RiseTimeLimits=rise_limits,
+        )
+        rise = float(info["RiseTime"])
+        over = float(info["Overshoot"])
+        settle = float(info["SettlingTime"])
+    except IndexError:
+        lo, hi = rise_limits
+        reached = yn.max()
+        which = f"{lo:.0%}" if reached < lo else f"{hi:.0%}"
+        notes.append(f"the response never reaches {which} of the step (max {reached:.3g})")
+        rise, settle = _NAN, _NAN
+        over = max(0.0, 100.0 * (reached - 1.0))
+    if math.isnan(settle) and not notes:
+        notes.append(f"never settles within {settling_threshold:.0%} in the record")
+    return StepMetrics(over, rise, settle, sse, peak, peak_time, "; ".join(notes))
+
+
+# ---------------------------------------------------------------------------- tables
+def _fmt(v, fmt: str) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, str):
+        return v
+    if isinstance(v, complex):
+        return f"{v.real:.4g}{v.imag:+.4g}j"
+    if isinstance(v, (int, float, np.integer, np.floating)):
+        v = float(v)
+        if math.isnan(v):
+            return "NaN"
+        return fmt.format(v)
+    if isinstance(v, (tuple, list, np.ndarray)):
+        return ", ".join(_fmt(x, fmt) for x in v)
+    return str(v)
+
+
+def _diff(ours, theirs) -> str:
+    try:
+        a, b = float(ours), float(theirs)
+    except (TypeError, ValueError):
+        return ""
+    if not (math.isfinite(a) and math.isfinite(b)):
+        return ""
+    if b == 0:
+        return "" if a == 0 else f"{a - b:+.3g}"
+    return f"{100 * (a - b) / abs(b):+.1f} %"
+
+
+@dataclass(frozen=True)
+class CompareTable:
+    """Rows of (label, ours, thesis, unit/comment); HTML in Jupyter, markdown as text."""
+
+    rows: tuple[tuple, ...]
+    title: str = ""
+    fmt: str = "{:.4g}"
+    headers: tuple[str, str, str, str, str] = ("quantity", "ours", "thesis", "diff", "note")
+
+    def cells(self) -> list[list[str]]:
+        """The table as strings, one list per row (header excluded)."""
+        out = []
+        for row in self.rows:
+            label, ours, theirs = row[0], row[1], row[2]
+            note = row[3] if len(row) > 3 and row[3] is not None else ""
+            out.append([str(label), _fmt(ours, self.fmt), _fmt(theirs, self.fmt),
+                        _diff(ours, theirs), str(note)])
+        return out
+
+    def to_markdown(self) -> str:
+        """A GitHub-style markdown table (with the title as a bold line above it)."""
+        lines = [f"**{self.title}**", ""] if self.title else []
+        lines.append("| " + " | ".join(self.headers) + " |")
+        lines.append("|" + "|".join("---" for _ in self.headers) + "|")
+        for c in self.cells():
+            lines.append("| " + " | ".join(x.replace("|", "\\|") for x in c) + " |")
+        return "\n".join(lines)
+
+    def _repr_html_(self) -> str:
+        esc = html.escape
+        head = "".join(f"<th>{esc(h)}</th>" for h in self.headers)
+        body = "".join(
+            "<tr>" + "".join(f"<td>{esc(x)}</td>" for x in c) + "</tr>" for c in self.cells()
+        )
+        cap = f"<caption>{esc(self.title)}</caption>" if self.title else ""
+        return f"<table>{cap}<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+    def _repr_markdown_(self) -> str:
+        return self.to_markdown()
+
+    def __str__(self) -> str:
+        return self.to_markdown()
+
+
+def compare_table(
+    ours=None,
+    thesis=None,
+    *,
+    rows=None,
+    units: dict | None = None,
+    title: str = "",
+    fmt: str = "{:.4g}",
+    headers: tuple[str, str, str, str, str] | None = None,
+) -> CompareTable:
+    """Ours beside the thesis's printed figures, for the book's side-by-side tables.
+
+    Two ways to call it:
+
+    * ``compare_table(ours: dict, thesis: dict, units={...})`` -- one row per key of
+      ``ours`` (then keys only in ``thesis``); a missing value shows empty.
+    * ``compare_table(rows=[(label, ours, thesis, note), ...])`` -- rows as given (the
+      note is optional).
+
+    A "diff" column gives ``(ours - thesis)/|thesis|`` in percent when both are numbers.
+    Values may be numbers, strings, complex, or sequences; numbers use ``fmt``.
+
+    Returns
+    -------
+    CompareTable
+        Renders as HTML in Jupyter; ``str()`` / ``.to_markdown()`` give markdown.
+    """
+    if rows is None:
+        if ours is None or thesis is None:
+            raise ValueError("compare_table needs (ours, thesis) dicts or rows=[...]")
+        if not isinstance(ours, dict) or not isinstance(thesis, dict):
+            raise TypeError("ours and thesis must be dicts (or pass rows=[...])")
+        units = units or {}
+        keys = list(ours) + [k for k in thesis if k not in ours]
+        rows = [(k, ours.get(k), thesis.get(k), units.get(k, "")) for k in keys]
+    else:
+        if ours is not None or thesis is not None:
+            raise ValueError("pass either (ours, thesis) or rows=..., not both")
+        rows = list(rows)
+        for i, r in enumerate(rows):
+            if not isinstance(r, (tuple, list)) or not (3 <= len(r) <= 4):
+                raise ValueError(f"rows[{i}] must be (label, ours, thesis[, note]), got {r!r}")
+    kw = {"headers": tuple(headers)} if headers is not None else {}
+    return CompareTable(rows=tuple(tuple(r) for r in rows), title=title, fmt=fmt, **kw)
