@@ -1,0 +1,50 @@
+"""Tests of lynxlab.ijc: the five-joint move, per-joint gains, metrics."""
+
+import math
+
+import numpy as np
+import pytest
+
+from lynxlab import thesis
+from lynxlab.ijc import ijc_metrics, run_ijc, thesis_pid, thesis_pid_gains
+from lynxlab.motor import LYNX6_MOTORS, THESIS_MOTOR
+from lynxlab.simulate import LoadStep
+from lynxlab.tuning import root_locus_design
+
+
+def test_gains_are_the_root_locus_design_per_motor():
+    g = thesis_pid_gains()
+    for j, m in enumerate(LYNX6_MOTORS):
+        d = root_locus_design(m.tf())
+        assert np.allclose([g.Kp[j], g.Ki[j], g.Kd[j]], d.gains)
+    assert "root-locus" in g.method and len(g.rows()) == 5
+
+
+def test_run_ijc_reaches_the_targets():
+    res = run_ijc(thesis_pid())
+    assert res.stable and res.theta.shape == (3001, 5)
+    target = np.deg2rad(thesis.DESIRED_DEG)
+    assert np.allclose(res.r[-1], target)
+    assert np.all(np.abs(np.rad2deg(res.theta[-1] - target)) < 1.0)
+    ms = ijc_metrics(res)
+    assert len(ms) == 5
+    for j, m in enumerate(ms):
+        os_ref = 100 * (res.theta[:, j].max() - target[j]) / target[j]
+        assert math.isclose(m.overshoot_pct, os_ref, rel_tol=1e-9)
+
+
+def test_joints_are_independent():
+    base = run_ijc(thesis_pid(), t_end=1.0)
+    hit = run_ijc(thesis_pid(), t_end=1.0, loads=[LoadStep(0.5, -0.01, joint=2)])
+    diff = np.abs(hit.theta - base.theta).max(axis=0)
+    assert diff[2] > 0 and np.all(diff[[0, 1, 3, 4]] == 0)
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="target_deg"):
+        run_ijc(thesis_pid(), target_deg=(1.0, 2.0))
+    with pytest.raises(ValueError, match="target_deg|NaN"):
+        run_ijc(thesis_pid(), target_deg=(np.nan,) * 5)
+    with pytest.raises(TypeError, match="DCMotor"):
+        thesis_pid_gains(("x",))
+    assert thesis_pid_gains(THESIS_MOTOR).Kp.shape == (1,)
