@@ -379,6 +379,36 @@ class FuzzySupervisor:
             cache[k] = SupervisorTable(self, k)
         return cache[k]
 
+    def skfuzzy_evaluator(self, resolution=None):
+        """The same supervisor driven through ``skfuzzy.control`` (slow; for checks and timing).
+
+        Returns a callable ``(e_n, de_n) -> (3, ...)`` array like
+        :meth:`SupervisorTable.evaluate`: the MIMO system rebuilt by
+        :func:`lynxlab.fuzzy.skfuzzy_bridge.to_skfuzzy`, one ``compute()`` per
+        point, rescaled like :meth:`evaluate`.
+        """
+        from lynxlab.fuzzy.inference import MamdaniSystem
+        from lynxlab.fuzzy.skfuzzy_bridge import to_skfuzzy
+
+        st_ = self.systems[0].structure() if self.form == "mimo" else MamdaniSystem(
+            self.inputs, self.outputs,
+            [r for r in _mimo_rules(self.table)]).structure()
+        if resolution is not None:
+            st_ = MamdaniSystem.from_structure(st_, resolution=int(resolution)).structure()
+        sk = to_skfuzzy(st_)
+        lo, hi, rescale = self._lo, self._hi, self.rescale
+
+        def evaluate(e_n, de_n):
+            e_n, de_n = self.normalise_inputs(e_n, de_n)
+            raw = np.stack(sk.evaluate(e_n, de_n))
+            if not rescale:
+                return raw
+            k = (raw - lo.reshape((3,) + (1,) * (raw.ndim - 1))) / (
+                hi - lo).reshape((3,) + (1,) * (raw.ndim - 1))
+            return np.clip(k, 0.0, 1.0)
+
+        return evaluate
+
     def gains(self, e_n, de_n, ranges: dict) -> dict:
         """PID gains by eqs. (5.3)-(5.5) for normalised inputs and ``ranges``."""
         k = self.evaluate(e_n, de_n)
@@ -397,6 +427,12 @@ class FuzzySupervisor:
             "raw_bounds": self.raw_bounds,
             "systems": len(self.systems),
         }
+
+
+def _mimo_rules(table):
+    from lynxlab.fuzzy.inference import Rule
+
+    return [Rule(cell, terms) for cell, terms in table.items()]
 
 
 class SupervisorTable:
@@ -438,30 +474,47 @@ class SupervisorTable:
         self._n = n
         # diagonal choice per square: True = main diagonal (fx = fy)
         q = (np.arange(n - 1) % k) < (k // 2)
-        self._main = q[:, None] == q[None, :]
+        main = q[:, None] == q[None, :]
+        # each square's two triangles as planes v = c0 + cx fx + cy fy, per output:
+        # coef[square, triangle, output, (c0, cx, cy)]
+        V = self.values
+        v00, v10 = V[:, :-1, :-1], V[:, 1:, :-1]
+        v01, v11 = V[:, :-1, 1:], V[:, 1:, 1:]
+        planes = np.empty((2, 2, 3, 3, n - 1, n - 1))  # (diag, tri, coeff, out, i, j)
+        # main diagonal: tri 0 = fx >= fy, tri 1 = fx < fy
+        planes[1, 0] = (v00, v10 - v00, v11 - v10)
+        planes[1, 1] = (v00, v11 - v01, v01 - v00)
+        # anti-diagonal: tri 0 = fx + fy <= 1, tri 1 = fx + fy > 1
+        planes[0, 0] = (v00, v10 - v00, v01 - v00)
+        planes[0, 1] = (v01 + v10 - v11, v11 - v01, v11 - v10)
+        sel = np.where(main, 1, 0)
+        coef = np.where(sel[None, None, None], planes[1], planes[0])  # (tri, coeff, out, i, j)
+        self._coef = np.ascontiguousarray(coef.reshape(2, 3, 3, -1).transpose(3, 0, 2, 1))
+        self._main = main.ravel()
 
     def evaluate(self, e_n, de_n):
-        """``(K'p, K'i, K'd)`` as a (3, ...) array, inputs clipped to [-1, 1]."""
+        """``(K'p, K'i, K'd)`` as a (3, ...) array, inputs clipped to [-1, 1].
+
+        Hot path: one gather of the triangle's plane and a dot product.
+        """
         e_n = np.asarray(e_n, dtype=float)
         de_n = np.asarray(de_n, dtype=float)
-        if np.isnan(e_n).any() or np.isnan(de_n).any():
+        if e_n.shape != de_n.shape:
+            e_n, de_n = np.broadcast_arrays(e_n, de_n)
+        shape = e_n.shape
+        z = np.concatenate((e_n.reshape(1, -1), de_n.reshape(1, -1)))
+        if np.isnan(z).any():
             raise SupervisorError("supervisor inputs e_n / de_n contain NaN")
         h = 0.5 * (self._n - 1)
-        x = (np.clip(e_n, -1.0, 1.0) + 1.0) * h
-        y = (np.clip(de_n, -1.0, 1.0) + 1.0) * h
-        i = np.minimum(x.astype(np.intp), self._n - 2)
-        j = np.minimum(y.astype(np.intp), self._n - 2)
-        fx, fy = x - i, y - j
-        V = self.values
-        v00, v10, v01, v11 = V[:, i, j], V[:, i + 1, j], V[:, i, j + 1], V[:, i + 1, j + 1]
-        main = self._main[i, j]
-        upper = fx >= fy
-        vm = np.where(upper, v00 + fx * (v10 - v00) + fy * (v11 - v10),
-                      v00 + fy * (v01 - v00) + fx * (v11 - v01))
-        lower = fx + fy <= 1.0
-        va = np.where(lower, v00 + fx * (v10 - v00) + fy * (v01 - v00),
-                      v11 + (1.0 - fx) * (v01 - v11) + (1.0 - fy) * (v10 - v11))
-        return np.clip(np.where(main, vm, va), 0.0, 1.0)
+        x = np.minimum(np.maximum(z, -1.0), 1.0) * h + h
+        idx = np.minimum(x.astype(np.intp), self._n - 2)
+        w = np.ones((z.shape[1], 3, 1))
+        w[:, 1:, 0] = (x - idx).T  # (1, fx, fy) per point
+        fx, fy = w[:, 1, 0], w[:, 2, 0]
+        sq = idx[0] * (self._n - 1) + idx[1]
+        tri = np.where(self._main[sq], fx < fy, fx + fy > 1.0).astype(np.intp)
+        v = np.matmul(self._coef[sq, tri], w)[..., 0]  # (m, 3 outputs)
+        return np.minimum(np.maximum(v.T, 0.0), 1.0).reshape((3,) + shape)
 
     def max_error(self, n: int = 2000, seed: int = 0) -> np.ndarray:
         """Largest |table - exact| per output over ``n`` random inputs (seeded)."""
@@ -495,6 +548,9 @@ class FuzzySupervisoryPID:
         ``k`` of the tabulated fast path (:class:`SupervisorTable`, default
         16); ``None`` calls the exact Mamdani system at every sample (about
         1 ms per sample).
+    evaluator : callable, optional
+        Replaces the supervisor's evaluation: ``(e_n, de_n) -> (3, n)``
+        outputs in [0, 1] (e.g. :meth:`FuzzySupervisor.skfuzzy_evaluator`).
     pid_kwargs :
         Passed to :class:`lynxlab.pid.PID` (``Tf``, ``u_limit``, ``antiwindup``).
 
@@ -502,7 +558,7 @@ class FuzzySupervisoryPID:
     """
 
     def __init__(self, Kp, Ki, Kd, *, supervisor=None, e_max="auto", de_max="auto",
-                 tau_de=TAU_DE, fast=16, **pid_kwargs):
+                 tau_de=TAU_DE, fast=16, evaluator=None, **pid_kwargs):
         self.ranges = {"Kp": _as_range(Kp, "Kp"), "Ki": _as_range(Ki, "Ki"),
                        "Kd": _as_range(Kd, "Kd")}
         self.supervisor = FuzzySupervisor() if supervisor is None else supervisor
@@ -515,8 +571,13 @@ class FuzzySupervisoryPID:
             raise SupervisorError(f"tau_de must be a finite number > 0 s, got {tau_de}")
         self.tau_de = tau_de
         self.fast = None if fast is None else int(fast)
-        self._eval = (self.supervisor.evaluate if self.fast is None
-                      else self.supervisor.lookup(self.fast).evaluate)
+        if evaluator is not None:
+            if not callable(evaluator):
+                raise TypeError(f"evaluator must be callable, got {type(evaluator).__name__}")
+            self._eval = evaluator
+        else:
+            self._eval = (self.supervisor.evaluate if self.fast is None
+                          else self.supervisor.lookup(self.fast).evaluate)
         self.pid_kwargs = dict(pid_kwargs)
         self._pid = None
         self._n = None
@@ -549,11 +610,15 @@ class FuzzySupervisoryPID:
         self._e_prev = None
         self._emax = None if self.e_max is None else np.broadcast_to(self.e_max, (n,)).copy()
         self._demax = None if self.de_max is None else np.broadcast_to(self.de_max, (n,)).copy()
-        self._gains = {k: np.broadcast_to(v, (n,)).astype(float).copy() for k, v in g.items()}
         for name, rg in self.ranges.items():
             for label, v in (("Kmin", rg.Kmin), ("Kmax", rg.Kmax)):
                 if v.ndim and v.shape != (n,):
                     raise ValueError(f"{name} range {label} has shape {v.shape}; reset for n={n}")
+        # eqs. (5.3)-(5.5) for all three gains at once: G = Kmin + (Kmax - Kmin) K'
+        self._Kmin = np.stack([np.broadcast_to(self.ranges[k].Kmin, (n,)) for k in OUTPUTS])
+        self._span = np.stack([np.broadcast_to(self.ranges[k].Kmax, (n,)) for k in OUTPUTS]
+                              ) - self._Kmin
+        self._G = np.stack([np.broadcast_to(g[k], (n,)) for k in OUTPUTS]).astype(float)
 
     def step(self, r, y, dt):
         """One sample: supervisor -> gains (eqs. 5.1-5.5) -> ``PID.step_gains``."""
@@ -569,12 +634,10 @@ class FuzzySupervisoryPID:
         de = np.zeros_like(e) if self._e_prev is None else e - self._e_prev  # eq. (5.2)
         self._e_prev = e
         k = self._eval(e / self._emax, de / (dt * self._demax))
-        g = self._gains
-        for i, name in enumerate(OUTPUTS):
-            g[name] = self.ranges[name].gain(k[i])
-        return self._pid.step_gains(r, y, dt, g["Kp"], g["Ki"], g["Kd"])
+        G = self._G = self._Kmin + self._span * k  # (3, n): Kp, Ki, Kd
+        return self._pid.step_gains(r, y, dt, G[0], G[1], G[2])
 
     def telemetry(self) -> dict:
         """The gains used at the last step: ``{"Kp", "Ki", "Kd"}`` each (n,)."""
-        n = self._n
-        return {k: np.broadcast_to(v, (n,)) for k, v in self._gains.items()}
+        G = self._G
+        return {"Kp": G[0], "Ki": G[1], "Kd": G[2]}
