@@ -44,7 +44,7 @@ _export("lynxlab.supervisory", "FuzzySupervisor", "FuzzySupervisoryPID")
 #: Subpackages and modules reachable as attributes (``lynxlab.thesis`` ...).
 _MODULES = (
     "thesis", "kinematics", "symbolic", "motor", "simulate", "metrics", "pid",
-    "tuning", "feedforward", "ijc", "fuzzy", "supervisory", "lynx6", "trajectory", "viz",
+    "tuning", "feedforward", "ijc", "fuzzy", "supervisory", "lynx6", "trajectory", "takagi_sugeno", "robustness", "viz",
 )
 
 __all__ = sorted(_API) + list(_MODULES)
