@@ -295,10 +295,31 @@ class PID:
         self._Kp = np.broadcast_to(self.Kp, (n,)).astype(float)
         self._Ki = np.broadcast_to(self.Ki, (n,)).astype(float)
         self._Kd = np.broadcast_to(self.Kd, (n,)).astype(float)
+        self._dt = None
 
     def step(self, r, y, dt):
-        """One sample: volts (n,) from reference ``r`` and measurement ``y`` (rad)."""
-        return self.step_gains(r, y, dt, self._Kp, self._Ki, self._Kd)
+        """One sample: volts (n,) from reference ``r`` and measurement ``y`` (rad).
+
+        Same arithmetic as :meth:`step_gains` with the fixed gains; without an
+        output limit it takes a shorter path (per-``dt`` constants cached),
+        since the engine calls it once per sample.
+        """
+        if self._lim is not None or type(r) is not np.ndarray or type(y) is not np.ndarray:
+            return self.step_gains(r, y, dt, self._Kp, self._Ki, self._Kd)
+        if dt != self._dt:
+            if not dt > 0 or not math.isfinite(dt):
+                raise ValueError(f"dt must be a finite number > 0 (seconds), got {dt!r}")
+            self._dt = dt
+            self._kidt = self._Ki * dt
+            self._ca = self.Tf / (self.Tf + dt)
+            self._cb = 1.0 / (self.Tf + dt)
+        e = r - y
+        if e.shape != self._I.shape:
+            return self.step_gains(r, y, dt, self._Kp, self._Ki, self._Kd)
+        self._f = self._ca * self._f + self._cb * (e - self._e_prev)
+        self._e_prev = e
+        self._I = self._I + self._kidt * e
+        return self._Kp * e + self._I + self._Kd * self._f
 
     def step_gains(self, r, y, dt, Kp, Ki, Kd):
         """One sample with the gains given for this sample (scalars or (n,)).
