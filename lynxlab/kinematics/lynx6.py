@@ -172,18 +172,23 @@ class Lynx6(DHRobot):
 
     # -- inverse kinematics ---------------------------------------------------------------
     def _azimuths(self, T):
-        """Candidate base angles theta1 (the arm plane through p and the approach axis)."""
+        """Base angle theta1 of the arm plane (the other branch is theta1 + pi).
+
+        The plane must hold the horizontal part of the tool point and of the approach
+        axis. The tool point decides whenever it is off the base axis by more than about
+        a micrometre (so an unreachable orientation is reported as such, against the
+        plane through the tool point); on the axis the approach axis decides. Returns
+        ``(theta1, degenerate)`` with ``degenerate`` True when neither defines it.
+        """
         p_h = T[:2, 3]
         a_h = T[:2, 2]
-        L = self.a2 + self.a3 + self.a4 + self.d5
-        S = np.outer(p_h, p_h) / L**2 + np.outer(a_h, a_h)
+        eps = 1e-6  # metres: below this the approach axis takes over
+        S = np.outer(p_h, p_h) / eps**2 + np.outer(a_h, a_h)
         w, V = np.linalg.eigh(S)
         if w[-1] < 1e-24:  # tool on the base axis, pointing straight up or down
-            base = 0.0
-        else:
-            u = V[:, -1]
-            base = math.atan2(u[1], u[0])
-        return base, (w[-1] < 1e-24)
+            return 0.0, True
+        u = V[:, -1]
+        return math.atan2(u[1], u[0]), False
 
     def _branches(self, T, tol):
         """All (theta1..theta5) candidates from the algebra of Eqs. (A.16)-(A.28).
@@ -199,15 +204,15 @@ class Lynx6(DHRobot):
             off_rot = math.asin(min(1.0, abs(M[2, 2])))  # (A.20): must be 0
             off_pos = abs(M[2, 3])  # (A.21): must be 0
             if off_rot > tol or off_pos > tol:
+                extra = f" (and the tool point by {off_pos:.3g} m)" if off_pos > tol else ""
                 problems.append(
                     UnreachableError(
                         "orientation not achievable by a 5-DOF arm: the tool's approach axis "
-                        f"z5 must lie in the vertical plane through the base axis and the tool "
+                        "z5 must lie in the vertical plane through the base axis and the tool "
                         f"point; it leaves that plane by {off_rot:.3g} rad "
-                        f"({math.degrees(off_rot):.3g} deg) and the tool point by "
-                        f"{off_pos:.3g} m",
+                        f"({math.degrees(off_rot):.3g} deg){extra}",
                         "orientation",
-                        max(off_rot, off_pos),
+                        off_rot if off_rot > tol else off_pos,
                     )
                 )
                 continue
@@ -243,6 +248,22 @@ class Lynx6(DHRobot):
                     break
         return cands, problems
 
+    def ik_branches(self, T, *, tol: float = 1e-9) -> np.ndarray:
+        """The geometric branches of the closed form, before joint limits are applied.
+
+        Rows are ``(theta1, ..., theta5)`` wrapped to ``(-pi, pi]``: two base angles
+        ``pi`` apart, each with two elbow signs (up to 4 rows; fewer when the elbow is
+        stretched). Raises
+        :class:`UnreachableError` for poses out of reach or not achievable by a 5-DOF
+        arm. :meth:`ik` is this plus the limits and the FK check.
+        """
+        T = check_transform(T)
+        cands, problems = self._branches(T, tol)
+        if not cands:
+            raise problems[0]
+        offsets = np.array([lk.offset for lk in self.links])
+        return _wrap(np.array(cands) - offsets)
+
     def ik(self, T, *, tol: float = 1e-9, q_ref=None) -> np.ndarray:
         """Every joint solution within the limits whose FK reproduces ``T``.
 
@@ -251,8 +272,9 @@ class Lynx6(DHRobot):
         apart), ``theta5`` and ``theta234`` from ``[A_1]^-1 H`` (A.17), ``theta3`` by
         the law of cosines (elbow up/down), ``theta2`` and ``theta4`` from the rest.
         Each candidate is mapped into the joint limits (every ``2 pi`` copy inside the
-        limits is kept) and kept only if its FK reproduces ``T`` within ``tol``
-        (metres and radians).
+        limits is kept when a joint's range exceeds one turn; for a range of exactly one
+        turn, like ``[-pi, pi]``, the two ends count as one angle) and kept only if its
+        FK reproduces ``T`` within ``tol`` (metres and radians).
 
         Parameters
         ----------
@@ -296,7 +318,12 @@ class Lynx6(DHRobot):
             for j in range(self.n):
                 ks = np.arange(math.ceil((lo[j] - tol - q[j]) / (2 * math.pi)),
                                math.floor((hi[j] + tol - q[j]) / (2 * math.pi)) + 1)
-                choices.append(q[j] + 2 * math.pi * ks)
+                copies = q[j] + 2 * math.pi * ks
+                if len(copies) > 1 and hi[j] - lo[j] <= 2 * math.pi + 2 * tol:
+                    # a range of one turn holds two copies only at its two ends, which are
+                    # the same physical angle: keep the one nearest the wrapped value
+                    copies = copies[np.argsort(np.abs(copies - q[j]))[:1]]
+                choices.append(copies)
             if all(len(c) for c in choices):
                 grids = np.meshgrid(*choices, indexing="ij")
                 for qq in np.stack([g.ravel() for g in grids], axis=-1):
@@ -310,7 +337,7 @@ class Lynx6(DHRobot):
                 ])
                 j = int(np.argmax(excess))
                 if worst is None or excess.sum() < worst[0]:
-                    worst = (excess.sum(), j, q[j], excess[j])
+                    worst = (excess.sum(), j, q, excess[j])
         if sols:
             S = np.array(sols)
             dp, dr = pose_error(self.fk(S), T)
@@ -326,12 +353,16 @@ class Lynx6(DHRobot):
                     S = S[np.argsort(np.abs(_wrap(S - qr)).sum(axis=1), kind="stable")]
                 return S
         if worst is not None:
-            _, j, val, exc = worst
+            _, j, q_best, exc = worst
             lk = self.links[j]
+            others = [v for v in self.limit_violations(q_best) if not v.startswith(
+                self.joint_names[j] + " ")]
+            more = f"; it also needs {', '.join(others)}" if others else ""
             raise UnreachableError(
-                f"pose reachable only outside a joint limit: {self.joint_names[j]} would be "
-                f"{math.degrees(val):.3f} deg, outside [{math.degrees(lk.qmin):.1f}, "
-                f"{math.degrees(lk.qmax):.1f}] deg (by {math.degrees(exc):.3g} deg)",
+                f"pose reachable only outside the joint limits: the nearest solution needs "
+                f"{self.joint_names[j]} = {math.degrees(q_best[j]):.3f} deg, outside "
+                f"[{math.degrees(lk.qmin):.1f}, {math.degrees(lk.qmax):.1f}] deg "
+                f"(by {math.degrees(exc):.3g} deg){more}",
                 "limits",
                 float(exc),
                 self.joint_names[j],
