@@ -36,7 +36,7 @@ import numpy as np
 from . import thesis
 from .motor import LYNX6_MOTORS, DCMotor
 
-__all__ = ["IJCGains", "thesis_pid_gains", "thesis_pid", "run_ijc", "ijc_metrics",
+__all__ = ["IJCGains", "thesis_pid_gains", "thesis_pid", "run_ijc", "ijc_metrics", "load_deviation_deg",
            "JOINT_NAMES"]
 
 #: Joint names of Table 6.1 (the gripper is not a DH joint and is not controlled here).
@@ -140,3 +140,26 @@ def ijc_metrics(result) -> list:
     return [step_metrics(result.t, result.theta[:, j], result.r[-1, j], result.theta[0, j],
                          stable=result.stable, reason=result.reason)
             for j in range(result.theta.shape[1])]
+
+
+def load_deviation_deg(make_controller, loads, *, motors=LYNX6_MOTORS, feedforward=None,
+                       **kwargs):
+    """Deviation caused by ``loads``: ``max |theta_loaded - theta_unloaded|`` per joint, degrees.
+
+    ``make_controller()`` builds a fresh controller (called twice: with and
+    without the loads); ``feedforward`` is used in the loaded run only (it sees
+    no load in the other).  The deviation is measured from the first load time
+    on, against the same move without loads, so the step's own transient and
+    its slow tail are not counted.  Other keyword arguments go to
+    :func:`run_ijc`.  Returns ``(loaded_result, unloaded_result, deviation)``.
+    """
+    loads = tuple(loads)
+    if not loads:
+        raise ValueError("loads must hold at least one LoadStep")
+    loaded = run_ijc(make_controller(), motors, loads=loads, feedforward=feedforward, **kwargs)
+    base = run_ijc(make_controller(), motors, **kwargs)
+    if not (loaded.stable and base.stable):
+        raise ValueError(f"a run diverged: {loaded.reason or base.reason}")
+    k = loaded.t >= min(ld.time for ld in loads)
+    dev = np.rad2deg(np.max(np.abs(loaded.theta[k] - base.theta[k]), axis=0))
+    return loaded, base, dev

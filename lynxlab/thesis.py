@@ -293,6 +293,16 @@ CH6_FLC_CLAIMS = _frozen(
 )
 
 
+# ---------------------------------------------------------------------------
+# Added by H-pid: Chapter 3 numbers quoted in the text (no table holds them).
+# ---------------------------------------------------------------------------
+#: Section 3.2.2, the text on Fig. 3.6 (step reference, Table 2.2 motor): the P
+#: controller's rise time 0.07 s and "overshoot equal 1.55" (no unit: we read it as
+#: the peak of the unit-step response, i.e. 55 %); the PID's rise time 0.23 s with
+#: "the overshoot reduced completely". The gains used for Fig. 3.6 are not printed.
+FIG_3_6_TEXT = _frozen({"p_rise_time_s": 0.07, "p_overshoot": 1.55, "pid_rise_time_s": 0.23})
+
+
 def table_array(table) -> np.ndarray:
     """A (motor -> (os, tr, sse)) table as a (5, 3) float array, motors in order."""
     return np.array([table[k] for k in sorted(table)], dtype=float)
