@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import importlib
 
-from .defuzz import defuzz
+from . import defuzz  # the module (defuzz.defuzz is the function)
 from .inference import MamdaniSystem, Rule, rules_from_table
 from .membership import (
     Term,

@@ -78,7 +78,9 @@ class SkfuzzySystem:
                     for c, name in zip(self.outputs, r["then"], strict=True) if name is not None]
             rules.append(ctrl.Rule(ant, cons, and_func=and_func))
         self.system = ctrl.ControlSystem(rules)
-        self.sim = ctrl.ControlSystemSimulation(self.system)
+        # cache=False: with the cache, a repeated no-fire input returns the previous
+        # output (skfuzzy 0.5 keeps the stale output dict on a cache hit)
+        self.sim = ctrl.ControlSystemSimulation(self.system, cache=False)
         self.no_fire = list(s["no_fire"])
         self.names_in = [v["name"] for v in s["inputs"]]
         self.names_out = [v["name"] for v in s["outputs"]]

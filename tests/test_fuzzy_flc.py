@@ -1,0 +1,95 @@
+"""The thesis FLC: rule base, controller protocol, policies, bad input."""
+
+import numpy as np
+import pytest
+
+from lynxlab import thesis
+from lynxlab.fuzzy import FuzzyController, thesis_flc
+from lynxlab.fuzzy.flc import no_fire_cells, rule_table, thesis_flc_system
+from lynxlab.fuzzy.skfuzzy_bridge import to_skfuzzy
+
+pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
+
+
+def test_rule_base_is_table_c2():
+    s = thesis_flc_system()
+    assert s.n_rules == len(thesis.TABLE_C_2) == 36 != thesis.CH7_FLC_RULE_COUNT
+    got = {r.antecedent: r.consequent[0] for r in s.rules}
+    assert got == dict(thesis.TABLE_C_2)
+    assert len(no_fire_cells(7)) == 49 - 36
+    assert len(rule_table(5)) + len(no_fire_cells(5)) == 25
+
+
+def test_controller_equals_system_times_scaling():
+    c = thesis_flc()
+    c.reset(3)
+    r = np.array([1.0, 0.3, -0.5])
+    y = np.zeros(3)
+    u0 = c.step(r, y, 1e-3)  # first step: de = 0
+    ref = thesis_flc_system(resolution=8001).evaluate(c.k_e * r, 0.0)[0] * c.k_u
+    np.testing.assert_allclose(u0, ref, atol=1e-3 * 320 * c.k_u)
+    y2 = np.array([0.01, 0.0, -0.02])
+    u1 = c.step(r, y2, 1e-3)
+    de = ((r - y2) - r) / 1e-3
+    ref1 = thesis_flc_system(resolution=8001).evaluate(c.k_e * (r - y2), c.k_de * de)[0] * c.k_u
+    np.testing.assert_allclose(u1, ref1, atol=1e-3 * 320 * c.k_u)
+    tele = c.telemetry()
+    assert set(tele) == {"E", "dE", "U", "fired"} and tele["U"].shape == (3,)
+
+
+def test_no_fire_and_out_of_range_never_nan():
+    c = thesis_flc(no_fire="hold")
+    c.reset(2)
+    c.step(np.array([0.2, 0.2]), np.zeros(2), 1e-3)
+    u_prev = c.step(np.array([0.2, 0.2]), np.array([0.001, 0.001]), 1e-3)
+    # E clipped to 160 (PB only), DE = 50 (PS and PM): cells (PB, PS), (PB, PM) are empty
+    rate = 50.0 / c.k_de
+    e = np.deg2rad(170.0)
+    c._e_prev = np.array([e, e]) - rate * 1e-3
+    u = c.step(np.array([e, e]), np.zeros(2), 1e-3)
+    assert c.telemetry()["fired"].tolist() == [0.0, 0.0]
+    np.testing.assert_array_equal(u, u_prev)
+    c2 = thesis_flc()
+    c2.reset(1)
+    for r in (1e3, -1e3, 1e9):
+        assert np.isfinite(c2.step(np.array([r]), np.zeros(1), 1e-3)).all()
+
+
+def test_structure_rebuilds_in_skfuzzy():
+    c = thesis_flc()
+    sk = to_skfuzzy(c.structure())
+    rng = np.random.default_rng(11)
+    E, D = rng.uniform(-170, 170, 80), rng.uniform(-110, 110, 80)
+    np.testing.assert_allclose(sk.evaluate(E, D)[0], c.surface(E, D), atol=1e-3 * 320)
+
+
+def test_five_terms_and_larsen_variants():
+    for kw in ({"n_terms": 5}, {"implication": "prod"}, {"defuzz": "bisector"}):
+        c = thesis_flc(**kw)
+        c.reset(1)
+        u = c.step(np.array([0.5]), np.zeros(1), 1e-3)
+        assert np.isfinite(u).all() and u[0] > 0
+    assert thesis_flc(defuzz="mom").fast is False
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="k_e"):
+        thesis_flc(k_e=-1.0)
+    with pytest.raises(ValueError, match="n_terms"):
+        thesis_flc(n_terms=6)
+    c = thesis_flc()
+    c.reset(1)
+    with pytest.raises(ValueError, match="NaN"):
+        c.step(np.array([np.nan]), np.zeros(1), 1e-3)
+    with pytest.raises(ValueError, match="dt"):
+        c.step(np.zeros(1), np.zeros(1), 0.0)
+    with pytest.raises(ValueError, match="one output"):
+        FuzzyController(to_two_outputs())
+
+
+def to_two_outputs():
+    from lynxlab.fuzzy import MamdaniSystem, Rule
+    s = thesis_flc_system()
+    return MamdaniSystem(s.inputs, s.outputs + (s.outputs[0].__class__("u2", -1, 1, (
+        s.outputs[0].terms[0].__class__("A", "trimf", (-1, 0, 1)),), check_coverage=False),),
+        [Rule(r.antecedent, r.consequent + ("A",)) for r in s.rules])
