@@ -226,9 +226,8 @@ def manipulability(J) -> np.ndarray:
     """Yoshikawa's measure ``sqrt(det(J^T J))`` (tall ``J``) or ``sqrt(det(J J^T))`` (wide).
 
     ``J`` has shape ``(..., m, n)``; the result ``(...)`` is zero exactly where ``J``
-    loses rank (a singular configuration).
+    loses rank (a singular configuration). Computed as the product of the singular
+    values, which stays accurate near singularities.
     """
     J = np.asarray(J, dtype=float)
-    m, n = J.shape[-2:]
-    G = np.swapaxes(J, -1, -2) @ J if m >= n else J @ np.swapaxes(J, -1, -2)
-    return np.sqrt(np.clip(np.linalg.det(G), 0.0, None))
+    return np.prod(np.linalg.svd(J, compute_uv=False), axis=-1)
