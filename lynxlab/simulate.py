@@ -32,11 +32,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.linalg import expm
 
 from .motor import DCMotor
 
-__all__ = ["simulate", "SimResult", "LoadStep", "discretize", "DIVERGENCE_LIMIT_RAD"]
+__all__ = [
+    "simulate", "SimResult", "LoadStep", "OpenLoop", "discretize", "DIVERGENCE_LIMIT_RAD",
+]
 
 #: A joint angle beyond this (rad, about 16 turns) means the loop has diverged.
 DIVERGENCE_LIMIT_RAD = 100.0
@@ -116,12 +117,40 @@ class SimResult:
         return self.theta.shape[1]
 
 
+class OpenLoop:
+    """A "controller" that ignores r and y and applies a given voltage (open-loop tests).
+
+    Parameters
+    ----------
+    voltage : float, array (n,), or callable ``t -> volts``
+        The armature voltage; a callable is evaluated at ``t_k = k dt`` (the object
+        counts its own samples from ``reset``).
+    """
+
+    def __init__(self, voltage):
+        if not callable(voltage):
+            v = np.asarray(voltage, dtype=float)
+            if not np.all(np.isfinite(v)):
+                raise ValueError(f"voltage must be finite, got {voltage!r}")
+        self.voltage = voltage
+
+    def reset(self, n: int) -> None:
+        self._n, self._k = n, 0
+
+    def step(self, r, y, dt):
+        v = self.voltage(self._k * dt) if callable(self.voltage) else self.voltage
+        self._k += 1
+        return np.broadcast_to(np.asarray(v, dtype=float), (self._n,)).astype(float)
+
+
 def discretize(motor: DCMotor, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Exact zero-order-hold model ``(Ad, Bv, Bw)`` of one motor for sample time ``dt``.
 
     ``expm([[A, B, Bd], [0, 0, 0]] dt) = [[Ad, Bv, Bw], [0, I, 0] ...]``: the standard
     augmented-matrix construction (the same as ``control.c2d(..., 'zoh')``).
     """
+    from scipy.linalg import expm
+
     A, B, Bd, _ = motor.matrices()
     M = np.zeros((5, 5))
     M[:3, :3] = A

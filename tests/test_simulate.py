@@ -375,3 +375,26 @@ def test_with_lynxlab_pid():
     res = simulate(THESIS_MOTOR, ctrl, [1.0], t_end=1.0, dt=dt)
     y = discrete_loop(THESIS_MOTOR, DiscretePID(Kp, Ki, Kd, Tf), dt, res.t, np.ones_like(res.t))
     assert np.max(np.abs(y - res.theta[:, 0])) < 1e-9
+
+
+def test_open_loop_voltage_step_equals_motor_tf():
+    from lynxlab.simulate import OpenLoop
+
+    dt = 1e-3
+    res = simulate(THESIS_MOTOR, OpenLoop(1.0), [0.0], t_end=1.0, dt=dt)
+    # discrete: exact ZOH of the state space (same coordinates: rounding level) and of
+    # the TF (python-control's canonical realisation: rounding accumulates on the ramp)
+    one = np.ones_like(res.t)
+    yd = control.forced_response(control.c2d(THESIS_MOTOR.ss()[0, 0], dt, "zoh"), res.t,
+                                 one).outputs
+    assert np.max(np.abs(yd - res.theta[:, 0])) < 1e-12 * np.max(np.abs(yd))
+    yt = control.forced_response(control.c2d(THESIS_MOTOR.tf(), dt, "zoh"), res.t, one).outputs
+    assert np.max(np.abs(yt - res.theta[:, 0])) < 1e-10 * np.max(np.abs(yt))
+    # continuous: a constant voltage is held exactly, so the samples are the step response
+    yc = control.step_response(THESIS_MOTOR.tf(), res.t).outputs
+    assert np.max(np.abs(yc - res.theta[:, 0])) < 1e-9 * np.max(np.abs(yc))
+    ws = control.step_response(THESIS_MOTOR.speed_tf(), res.t).outputs
+    assert np.max(np.abs(ws - res.omega[:, 0])) < 1e-9 * np.max(np.abs(ws))
+    # a callable voltage is evaluated at t_k
+    r2 = simulate(THESIS_MOTOR, OpenLoop(lambda t: 2.0 * (t >= 0.5)), [0.0], t_end=1.0, dt=dt)
+    np.testing.assert_array_equal(r2.u[:, 0], 2.0 * (res.t >= 0.5))
