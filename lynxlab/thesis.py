@@ -302,6 +302,16 @@ CH6_FLC_CLAIMS = _frozen(
 #: "the overshoot reduced completely". The gains used for Fig. 3.6 are not printed.
 FIG_3_6_TEXT = _frozen({"p_rise_time_s": 0.07, "p_overshoot": 1.55, "pid_rise_time_s": 0.23})
 
+#: Table 3.1 -- effect of increasing each gain on the closed-loop response, as printed:
+#: gain -> (rise time, overshoot, settling time, steady-state error).
+TABLE_3_1 = _frozen(
+    {
+        "Kp": ("Fast", "Increase", "Small / No effect", "Decrease"),
+        "Ki": ("Fast", "Increase", "Increase", "Decrease"),
+        "Kd": ("Small / No effect", "Decrease", "Decrease", "Small / No effect"),
+    }
+)
+
 
 def table_array(table) -> np.ndarray:
     """A (motor -> (os, tr, sse)) table as a (5, 3) float array, motors in order."""

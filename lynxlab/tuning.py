@@ -64,6 +64,7 @@ __all__ = [
     "closed_loop",
     "closed_loop_poles",
     "loop_step_metrics",
+    "gain_effects",
 ]
 
 
@@ -606,3 +607,46 @@ def root_locus_design(G, *, os_pct: float = 10.0, speedup: float = 1.5,
     Kd, Kp, Ki = K3, K3 * (zc + pi_zero), K3 * zc * pi_zero
     return RootLocusDesign(float(Kp), float(Ki), float(Kd), float(os_pct), zeta, float(speedup),
                            float(zc), float(pi_zero), complex(s2), (st1, st2, st3))
+
+
+
+def gain_effects(motor, Kp, Ki, Kd, *, factor: float = 2.0, t_end: float = 3.0):
+    """Table 3.1 measured: each gain multiplied by ``factor`` in turn, metrics before/after.
+
+    ``motor`` is a :class:`lynxlab.motor.DCMotor`.  Returns rows
+    ``(gain, metric, before, after)`` for ``rise_time``, ``overshoot_pct``,
+    ``settling_time`` (reference step, continuous loop with the ideal PID) and
+    ``load_error`` -- the error left at ``t_end`` after a unit load-torque step
+    (rad per N*m).  A type-1 plant has no steady-state error to a reference
+    step, so Table 3.1's last column is only visible under a load.
+    """
+    G = motor.tf()
+    base = dict(Kp=float(Kp), Ki=float(Ki), Kd=float(Kd))
+    b0 = _effects_metrics(motor, G, base, t_end)
+    rows = []
+    for name in ("Kp", "Ki", "Kd"):
+        g = dict(base)
+        g[name] = g[name] * factor
+        m = _effects_metrics(motor, G, g, t_end)
+        for key in ("rise_time", "overshoot_pct", "settling_time", "load_error"):
+            rows.append((name, key, b0[key], m[key]))
+    return rows
+
+
+def _effects_metrics(motor, G, g, t_end):
+    import control
+
+    m = loop_step_metrics(G, g["Kp"], g["Ki"], g["Kd"], t_end=t_end)
+    nG = np.asarray(G.num[0][0], float)
+    dG = np.asarray(G.den[0][0], float)
+    nD = np.asarray(motor.disturbance_tf().num[0][0], float)
+    cnum = np.array([g["Kd"], g["Kp"], g["Ki"]])
+    # Td = Gd / (1 + C G) = nD s / (s dG + cnum nG)
+    Td = control.tf(np.polymul(nD, [1.0, 0.0]), np.polyadd(np.polymul([1.0, 0.0], dG),
+                                                           np.polymul(cnum, nG)))
+    if m["stable"]:
+        T = np.linspace(0.0, t_end, 3001)
+        m["load_error"] = float(abs(_fast_step(Td, T)[-1]))
+    else:
+        m["load_error"] = math.nan
+    return m
