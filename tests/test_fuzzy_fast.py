@@ -87,3 +87,13 @@ def test_rejects_what_it_cannot_do_exactly():
     f = FastMamdani(thesis_flc_system())
     with pytest.raises(ValueError, match="NaN"):
         f.evaluate(np.nan, 0.0)
+
+
+@pytest.mark.parametrize("implication", ["min", "prod"])
+def test_scalar_loop_equals_vectorised(implication):
+    f = FastMamdani(thesis_flc_system(implication=implication))
+    e, d = E.ravel()[::97], D.ravel()[::97]
+    one = np.array([f.evaluate(e[i:i + 1], d[i:i + 1])[0][0] for i in range(e.size)])
+    np.testing.assert_array_equal(one, f.evaluate(e, d)[0])
+    with pytest.raises(ValueError, match="'de' contains NaN"):
+        f.evaluate(0.0, np.nan)

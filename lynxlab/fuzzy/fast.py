@@ -101,6 +101,7 @@ class FastMamdani:
         self._allw1 = bool(np.all(self._w == 1.0))
         self._prep_outputs()
         self._prep_cells()
+        self._prep_scalar()
 
     def _prep_cells(self):
         """Cell table for the common case: triangular partitions on every input,
@@ -295,7 +296,97 @@ class FastMamdani:
         return np.where(fired, M / np.where(fired, A, 1.0), self.system.no_fire[k])
 
     def evaluate(self, *x) -> tuple:
-        """Crisp outputs, one array per output (exact centroid; no-fire -> system.no_fire)."""
+        """Crisp outputs, one array per output (exact centroid; no-fire -> system.no_fire).
+
+        Small inputs (up to :attr:`SCALAR_MAX` points, e.g. one simulation step
+        of the arm) go through a plain-Python loop of the same formulas, which
+        is faster than numpy's per-call overhead at that size.
+        """
+        if self._scalar is not None:
+            arrs = [np.asarray(xi, dtype=float) for xi in x]
+            if len(arrs) == len(self.ins) and all(a.size <= self.SCALAR_MAX for a in arrs):
+                arrs = np.broadcast_arrays(*arrs)
+                if arrs[0].size <= self.SCALAR_MAX:
+                    return self._evaluate_scalar(arrs)
         return tuple(self._centroid(k, s) for k, s in enumerate(self.term_strengths(*x)))
+
+    #: largest number of points evaluated by the plain-Python loop
+    SCALAR_MAX = 2
+
+    def _prep_scalar(self):
+        self._scalar = None
+        if self._cells is None or any(r is None for r in self._ruspini):
+            return
+        rus, tables, _, use_min = self._cells
+        ins = [(pl.b.tolist(), float(pl.lo), float(pl.hi), v.name)
+               for pl, v in zip(self.ins, self.system.inputs, strict=True)]
+        outs = [(r[0].tolist(), r[1].tolist(), self.system.no_fire[k])
+                for k, r in enumerate(self._ruspini)]
+        import itertools
+        corners = list(itertools.product((0, 1), repeat=len(ins)))
+        self._scalar = (ins, outs, [T.tolist() for T in tables], corners, use_min,
+                        self.system.implication == "min", self.system.clip_inputs)
+
+    def _evaluate_scalar(self, arrs):
+        import bisect
+
+        ins, outs, tables, corners, use_min, imp_min, clip = self._scalar
+        shape = arrs[0].shape
+        cols = [a.ravel().tolist() for a in arrs]
+        res = [[] for _ in outs]
+        for point in zip(*cols, strict=True):
+            ks, mus = [], []
+            for (p, lo, hi, name), xv in zip(ins, point, strict=True):
+                if xv != xv:
+                    raise ValueError(f"input {name!r} contains NaN")
+                if clip:
+                    xv = lo if xv < lo else (hi if xv > hi else xv)
+                elif xv < lo or xv > hi:
+                    raise ValueError(f"input {name!r} outside its universe [{lo}, {hi}]")
+                k = bisect.bisect_right(p, xv) - 1
+                k = 0 if k < 0 else (len(p) - 2 if k > len(p) - 2 else k)
+                a, b = p[k], p[k + 1]
+                m0, m1 = (b - xv) / (b - a), (xv - a) / (b - a)
+                mus.append((min(max(m0, 0.0), 1.0), min(max(m1, 0.0), 1.0)))
+                ks.append(k)
+            for o, ((p0, h, nofire), T) in enumerate(zip(outs, tables, strict=True)):
+                s = [0.0] * (len(p0) + 1)
+                for c in corners:
+                    w = 1.0
+                    for mu, ci in zip(mus, c, strict=True):
+                        w = min(w, mu[ci]) if use_min else w * mu[ci]
+                    t = T
+                    for k, ci in zip(ks, c, strict=True):
+                        t = t[k + ci]
+                    if t >= 0 and w > s[t]:
+                        s[t] = w
+                A = M = 0.0
+                for j in range(len(p0)):
+                    a, b = s[j], s[j + 1]
+                    if a == 0.0 and b == 0.0:
+                        continue
+                    if imp_min:
+                        m = min(a, b, 0.5)
+                        vs = a if m == a else (1.0 - b if m == b else 0.5)
+                        q = min(vs, 1.0 - a)
+                        vs2, q2 = vs * vs, q * q
+                        I1 = a * q + (vs - q) - 0.5 * (vs2 - q2)
+                        J1 = 0.5 * a * q2 + 0.5 * (vs2 - q2) - (vs2 * vs - q2 * q) / 3.0
+                        r = max(vs, b)
+                        r2 = r * r
+                        I2 = 0.5 * (r2 - vs2) + b * (1.0 - r)
+                        J2 = (r2 * r - vs2 * vs) / 3.0 + 0.5 * b * (1.0 - r2)
+                    else:
+                        vs = a / (a + b)
+                        vs2 = vs * vs
+                        I1 = a * (vs - 0.5 * vs2)
+                        J1 = a * (0.5 * vs2 - vs2 * vs / 3.0)
+                        I2 = 0.5 * b * (1.0 - vs2)
+                        J2 = b * (1.0 - vs2 * vs) / 3.0
+                    hj = h[j]
+                    A += hj * (I1 + I2)
+                    M += hj * (p0[j] * (I1 + I2) + hj * (J1 + J2))
+                res[o].append(M / A if A > 0.0 else nofire)
+        return tuple(np.array(r, dtype=float).reshape(shape) for r in res)
 
     __call__ = evaluate
