@@ -72,6 +72,7 @@ class Chromium:
         self.send("Page.enable")
         self.send("Runtime.enable")
         self.send("Log.enable")
+        self.send("Emulation.setFocusEmulationEnabled", enabled=True)  # focus-driven UIs
         self.send("Emulation.setDeviceMetricsOverride",
                   width=width, height=height, deviceScaleFactor=1, mobile=False)
 

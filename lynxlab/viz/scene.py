@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import uuid
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,6 +25,19 @@ __all__ = ["SceneState", "ArmScene", "ArmStyle", "pack", "unpack"]
 
 _UUID_NS = uuid.UUID("6c1f3f4e-6f0a-4b8e-9a7e-7d1c0b5e1a11")
 ROOT = "/meshcat"
+
+
+def import_meshcat():
+    """``import meshcat`` without the DeprecationWarning its server module raises on import.
+
+    (meshcat 0.3.2 imports ``zmq.eventloop.ioloop``, deprecated since pyzmq 17; the book
+    build turns any warning a cell prints into an error.)
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        import meshcat
+
+    return meshcat
 
 
 def pack(cmd: dict) -> bytes:
@@ -63,6 +77,7 @@ class SceneState:
     """
 
     def __init__(self):
+        import_meshcat()
         self._objects: dict[str, bytes] = {}
         self._transforms: dict[str, bytes] = {}
         self._properties: dict[tuple[str, str], bytes] = {}

@@ -33,9 +33,9 @@ _counter = itertools.count()
 
 def viewer_js_path() -> Path:
     """meshcat's bundled viewer, ``meshcat/viewer/dist/main.min.js`` of the installed package."""
-    import meshcat
+    from .scene import import_meshcat
 
-    path = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
+    path = Path(import_meshcat().__file__).parent / "viewer" / "dist" / "main.min.js"
     if not path.is_file():
         raise FileNotFoundError(f"meshcat's viewer bundle is missing: {path}")
     return path
