@@ -184,9 +184,10 @@ def case_study_table(study: CaseStudy, name: str):
     for j in range(ours.shape[0]):
         for q in range(3):
             th = None if ref is None else ref[j + 1][q]
-            note = ("ours in % of the step; thesis unitless" if q == 0 else
-                    "ours in degrees; thesis unitless" if q == 2 else "")
-            rows.append((f"motor {j + 1} {labels[q]}", ours[j, q], th, note))
+            note = ("ours: fraction of the step; thesis: no unit" if q == 0 else
+                    "ours: degrees at t_end; thesis: no unit" if q == 2 else "")
+            val = ours[j, q] / 100.0 if q == 0 else ours[j, q]
+            rows.append((f"motor {j + 1} {labels[q]}", val, th, note))
     tname = {"PID": "Table 6.3", "FLC": "Table 6.4"}.get(name, "no thesis table")
     return compare_table(rows=rows, title=f"{name}: ours vs {tname}")
 
@@ -284,7 +285,8 @@ def table_6_5(study: Motor5Study):
         th = thesis.TABLE_6_5[key]
         m = study.metrics[key]
         rows += [
-            (f"{label}: overshoot", m["overshoot_pct"], th[0], "ours: % of the step"),
+            (f"{label}: overshoot", m["overshoot_pct"] / 100.0, th[0],
+             "ours: fraction of the step; thesis: no unit"),
             (f"{label}: rise time [s]", m["rise_time"], th[1], ""),
             (f"{label}: SSE at the end", m["sse_end_deg"], th[2], "ours: degrees, after the load"),
             (f"{label}: SSE before the load", m["sse_before_load_deg"], None, "degrees"),
