@@ -28,6 +28,8 @@ sample (no NaN, no overflow).
 from __future__ import annotations
 
 import math
+import sys
+import types
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -401,3 +403,15 @@ def simulate(
         t=t[sl], r=R[sl], theta=theta, omega=X[sl, :, 2], i_a=X[sl, :, 0], u=U[sl],
         e=R[sl] - theta, extra=ex, stable=stable, reason=reason, d=D[sl], dt=dt,
     )
+
+
+class _CallableModule(types.ModuleType):
+    """``lynxlab.simulate`` is both this module and its main function: calling the module
+    runs :func:`simulate`, so ``lynxlab.simulate(...)`` works whichever of the two the
+    package attribute happens to hold (a submodule import rebinds it to the module)."""
+
+    def __call__(self, *args, **kwargs):
+        return simulate(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallableModule

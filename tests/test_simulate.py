@@ -101,7 +101,8 @@ def test_engine_equals_python_control_pid_3s():
 
 
 def test_engine_equals_python_control_nlsys_interconnection():
-    """Exactly the numbers of a python-control discrete nlsys loop (same arithmetic)."""
+    """The numbers of a python-control discrete nlsys loop, 3 s (same arithmetic: here
+    the difference is exactly 0)."""
     dt, Kp, Ki, Kd, Tf = 1e-3, *THESIS_PID
     P = control.c2d(THESIS_MOTOR.ss()[0, 0], dt, "zoh")
     Pn = control.ss(P.A, P.B, P.C, P.D, dt, name="P", inputs="u", outputs="y")
@@ -120,9 +121,9 @@ def test_engine_equals_python_control_nlsys_interconnection():
 
     C = control.nlsys(upd, out, dt=dt, states=3, inputs=["r", "y"], outputs="u", name="C")
     loop = control.interconnect([Pn, C], inplist="C.r", outlist="P.y")
-    t = np.arange(0, 1.0 + dt / 2, dt)
+    t = np.arange(0, 3.0 + dt / 2, dt)
     y = control.input_output_response(loop, t, np.ones_like(t)).outputs
-    res = simulate(THESIS_MOTOR, DiscretePID(*THESIS_PID), [1.0], t_end=1.0, dt=dt)
+    res = simulate(THESIS_MOTOR, DiscretePID(*THESIS_PID), [1.0], t_end=3.0, dt=dt)
     assert np.max(np.abs(y - res.theta[:, 0])) < 1e-12
 
 
@@ -398,3 +399,12 @@ def test_open_loop_voltage_step_equals_motor_tf():
     # a callable voltage is evaluated at t_k
     r2 = simulate(THESIS_MOTOR, OpenLoop(lambda t: 2.0 * (t >= 0.5)), [0.0], t_end=1.0, dt=dt)
     np.testing.assert_array_equal(r2.u[:, 0], 2.0 * (res.t >= 0.5))
+
+
+def test_module_is_callable_like_its_function():
+    import importlib
+
+    mod = importlib.import_module("lynxlab.simulate")
+    a = mod(THESIS_MOTOR, DiscretePID(5.0), [0.2], t_end=0.05)
+    b = simulate(THESIS_MOTOR, DiscretePID(5.0), [0.2], t_end=0.05)
+    np.testing.assert_array_equal(a.theta, b.theta)
