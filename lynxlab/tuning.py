@@ -194,13 +194,14 @@ class ManualTuning:
     Kd: float
     os_max: float
     history: tuple = field(repr=False)
+    stop_reason: str = ""
 
     @property
     def gains(self):
         return (self.Kp, self.Ki, self.Kd)
 
 
-def manual_tuning(G, *, os_max: float = 5.0, tr_target: float = 0.1, kp_start: float = 0.1,
+def manual_tuning(G, *, os_max: float = 5.0, tr_target: float = 0.0, kp_start: float = 0.1,
                   kp_factor: float = 1.25, kd_grid=None, ki_grid=None, rounds: int = 40,
                   t_end: float = 3.0) -> ManualTuning:
     """The trial-and-error procedure of §3.2.1 as a reproducible search.
@@ -212,7 +213,8 @@ def manual_tuning(G, *, os_max: float = 5.0, tr_target: float = 0.1, kp_start: f
     3. Repeat: raise ``Kp`` by ``kp_factor``; add the *smallest* ``Kd`` from
        ``kd_grid`` that brings the overshoot back ``<= os_max``; accept the
        pair if the rise time got shorter.  Stop when the rise time is
-       ``<= tr_target``, after ``rounds`` trials, or when no ``Kd`` works.
+       ``<= tr_target`` (default 0: as fast as the overshoot limit allows),
+       after ``rounds`` trials, or when no ``Kd`` on the grid works.
     4. Add the *largest* ``Ki`` from ``ki_grid`` (multiples of ``Kp``, i.e.
        ``1/Ti`` values) that keeps the overshoot ``<= os_max`` and the settling
        time no worse than 1.5 times the PD value.
@@ -255,9 +257,11 @@ def manual_tuning(G, *, os_max: float = 5.0, tr_target: float = 0.1, kp_start: f
         raise RuntimeError("manual_tuning: no proportional gain met the overshoot limit")
     Kp, m_best = best
     Kd = 0.0
+    stop = f"step 3 ran {rounds} rounds"
     # step 3
     for _ in range(rounds):
         if m_best["rise_time"] <= tr_target:
+            stop = f"rise time {m_best['rise_time']:.3g} s met the target {tr_target:g} s"
             break
         kp_try = Kp * kp_factor
         found = None
@@ -267,6 +271,8 @@ def manual_tuning(G, *, os_max: float = 5.0, tr_target: float = 0.1, kp_start: f
                 found = (kd, m, row)
                 break
         if found is None:
+            stop = (f"no Kd on the grid keeps the overshoot <= {os_max:g} % at "
+                    f"Kp = {kp_try:.4g}")
             break
         kd, m, row = found
         if m["rise_time"] < m_best["rise_time"]:
@@ -274,6 +280,7 @@ def manual_tuning(G, *, os_max: float = 5.0, tr_target: float = 0.1, kp_start: f
             Kp, Kd, m_best = kp_try, kd, m
         else:
             hist.append(row + (False,))
+            stop = f"raising Kp to {kp_try:.4g} no longer shortened the rise time"
             break
     # step 4
     Ki, ts_pd = 0.0, m_best["settling_time"]
@@ -285,7 +292,7 @@ def manual_tuning(G, *, os_max: float = 5.0, tr_target: float = 0.1, kp_start: f
             Ki = frac * Kp
         else:
             break
-    return ManualTuning(float(Kp), float(Ki), float(Kd), float(os_max), tuple(hist))
+    return ManualTuning(float(Kp), float(Ki), float(Kd), float(os_max), tuple(hist), stop)
 
 
 # --------------------------------------------------------------------------

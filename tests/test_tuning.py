@@ -106,8 +106,10 @@ def test_manual_tuning_meets_its_own_spec():
     assert info["Overshoot"] <= 5.0 + 0.05
     assert m.Kp > 0 and m.Kd > 0 and m.Ki > 0
     assert len(m.history) > 3 and all(len(r) == 8 for r in m.history)
+    assert "Kd" in m.stop_reason or "rise time" in m.stop_reason
     # deterministic
-    assert manual_tuning(G, os_max=5.0).gains == m.gains
+    a, b = (manual_tuning(G, os_max=5.0, rounds=2) for _ in range(2))
+    assert a.gains == b.gains and a.history == b.history
 
 
 def test_loop_metrics_unstable_is_nan():
