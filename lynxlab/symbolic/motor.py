@@ -16,8 +16,8 @@ from functools import lru_cache
 
 import sympy as sp
 
+# ``s`` (the Laplace variable) is deliberately not star-exported: import it from here.
 __all__ = [
-    "s",
     "Jm", "Bm", "Kb", "Kt", "Ra", "La", "gr",
     "MOTOR_SYMBOLS",
     "motor_equations",
