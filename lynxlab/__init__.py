@@ -32,7 +32,9 @@ _export(
 # --- motor ------------------------------------------------------------------
 _export("lynxlab.motor", "DCMotor", "THESIS_MOTOR", "MOTOR5", "LYNX6_MOTORS")
 # --- closed-loop engine and metrics -----------------------------------------
-_export("lynxlab.simulate", "simulate", "SimResult", "LoadStep")
+# (the engine function is lynxlab.simulate.simulate: a submodule import would shadow a
+#  top-level function of the same name)
+_export("lynxlab.simulate", "SimResult", "LoadStep")
 _export("lynxlab.metrics", "step_metrics", "StepMetrics", "compare_table")
 # --- PID and tuning -----------------------------------------------------------
 _export("lynxlab.pid", "PID")
@@ -43,8 +45,9 @@ _export("lynxlab.supervisory", "FuzzySupervisor", "FuzzySupervisoryPID")
 
 #: Subpackages and modules reachable as attributes (``lynxlab.thesis`` ...).
 _MODULES = (
-    "thesis", "kinematics", "symbolic", "motor", "simulate", "metrics", "pid",
-    "tuning", "feedforward", "ijc", "fuzzy", "supervisory", "lynx6", "trajectory", "takagi_sugeno", "robustness", "viz",
+    "thesis", "kinematics", "symbolic", "motor", "simulate", "metrics", "pid", "tuning",
+    "feedforward", "ijc", "fuzzy", "supervisory", "lynx6", "trajectory", "takagi_sugeno",
+    "robustness", "tables", "viz",
 )
 
 __all__ = sorted(_API) + list(_MODULES)

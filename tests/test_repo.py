@@ -104,3 +104,15 @@ def test_readme_commands_are_what_ci_runs():
     assert "python3 tasks.py book" in readme
     assert "python3 tasks.py test" in readme
     assert "python3 tasks.py test" in (ROOT / ".ci" / "run").read_text()
+
+
+def test_api_page_documents_every_public_module():
+    import pkgutil
+
+    import lynxlab
+
+    api = (ROOT / "book" / "api.md").read_text()
+    modules = [m.name for m in pkgutil.walk_packages(lynxlab.__path__, "lynxlab.")
+               if not m.ispkg and not any(p.startswith("_") for p in m.name.split("."))]
+    missing = [m for m in modules if f".. automodule:: {m}\n" not in api]
+    assert not missing, f"book/api.md does not document {missing}"
