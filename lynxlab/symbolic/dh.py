@@ -23,7 +23,7 @@ __all__ = [
     "dh_matrix", "lynx6_table", "link_matrices", "forward_chain", "simplify_matrix",
     "shorthand", "to_latex", "inverse_transform", "lynx6_H", "lynx6_inverses",
     "lynx6_A1inv_H", "fk_function", "PRINTED", "PRINTED_EQUATIONS", "printed",
-    "check_printed_equation", "compare_printed",
+    "check_printed_equation", "compare_printed", "parse_shorthand",
     "Discrepancy",
 ]
 
@@ -250,8 +250,12 @@ PRINTED_EQUATIONS = {
 _SHORT = re.compile(r"\b([cs])(\d+)\b")
 
 
-def _parse(text: str):
-    """Thesis shorthand -> sympy in q1..q5, with r_ij, x, y, z replaced by H_5's entries."""
+def parse_shorthand(text: str):
+    """Thesis shorthand (``c1``, ``s234``, ``r11``, ``x``) -> sympy in ``q1..q5``.
+
+    ``c23`` becomes ``cos(q2 + q3)``; ``r_ij``, ``x, y, z`` are replaced by the entries of
+    the derived ``H_5`` (A.10).
+    """
     names = {str(s): s for s in (*q, *LENGTHS)}
     H = lynx6_H()[-1]
     for i in range(3):
@@ -271,7 +275,7 @@ def printed(key: str) -> sp.Matrix:
     """The thesis's printed matrix ``key`` (see :data:`PRINTED`) in terms of ``q1..q5``."""
     if key not in PRINTED:
         raise KeyError(f"no printed form {key!r}; known: {sorted(PRINTED)}")
-    return sp.Matrix(_parse(PRINTED[key]))
+    return sp.Matrix(parse_shorthand(PRINTED[key]))
 
 
 def _vanishes(expr, n: int = 12, seed: int = 0) -> bool:
@@ -307,7 +311,7 @@ def check_printed_equation(key: str):
     """
     if key not in PRINTED_EQUATIONS:
         raise KeyError(f"no printed equation {key!r}; known: {sorted(PRINTED_EQUATIONS)}")
-    lhs, rhs = (_parse(t) for t in PRINTED_EQUATIONS[key])
+    lhs, rhs = (parse_shorthand(t) for t in PRINTED_EQUATIONS[key])
     holds = _vanishes(lhs - rhs)
     return holds, shorthand(sp.trigsimp(lhs)), shorthand(sp.trigsimp(rhs))
 
