@@ -1,7 +1,7 @@
 """Self-contained, offline HTML embeds of a meshcat scene (the static book).
 
-An embed is a ``<div>`` that carries the scene's msgpack command buffers (base64, in a
-JSON script tag) and a few lines of JavaScript that hand them to meshcat's bundled
+An embed is a ``<div>`` that carries the scene's msgpack command buffers (zlib and
+base64, in a script tag) and a few lines of JavaScript that hand them to meshcat's bundled
 viewer (``MeshCat.Viewer.handle_command_bytearray``), exactly as meshcat's own
 ``static_html`` does -- but without inlining the 0.8 MB viewer in every scene. The
 viewer script is shipped once per book as a static asset by
@@ -20,10 +20,11 @@ import functools
 import html
 import itertools
 import json
+import zlib
 from pathlib import Path
 
 __all__ = ["viewer_js", "viewer_js_path", "embed_html", "StaticScene", "MOUNT_JS",
-           "ASSET_NAME"]
+           "ASSET_NAME", "pack_buffers", "unpack_buffers", "decode_embed"]
 
 #: File name of the (wrapped) viewer bundle in a book's ``_static`` folder.
 ASSET_NAME = "lynxlab-meshcat/meshcat-viewer.js"
@@ -141,9 +142,23 @@ MOUNT_JS = r"""
         console.warn("lynxlab: window.MeshCat missing; enable lynxlab.viz.sphinx_meshcat");
         return;
       }
-      var data = JSON.parse(box.querySelector("script.lynxlab-meshcat-cmds").textContent);
-      var viewer = mount(box, opts);
-      apply(box, viewer, data.map(b64), opts, 0);
+      if (!window.DecompressionStream) {
+        box.insertAdjacentHTML("beforeend", "<p style='padding:1em'>This browser cannot " +
+          "unpack the 3D scene (no DecompressionStream); try a current browser.</p>");
+        return;
+      }
+      var packed = b64(box.querySelector("script.lynxlab-meshcat-cmds").textContent.trim());
+      var stream = new Blob([packed]).stream().pipeThrough(new DecompressionStream("deflate"));
+      new Response(stream).arrayBuffer().then(function (ab) {
+        var all = new Uint8Array(ab), view = new DataView(ab), bufs = [], i = 0;
+        while (i + 4 <= all.length) {  // 4-byte little-endian length, then the command
+          var n = view.getUint32(i, true);
+          bufs.push(all.subarray(i + 4, i + 4 + n));
+          i += 4 + n;
+        }
+        var viewer = mount(box, opts);
+        apply(box, viewer, bufs, opts, 0);
+      });
     };
     if (window.MeshCat || document.readyState === "complete") { go(); }
     else { window.addEventListener("load", go); }
@@ -152,6 +167,35 @@ MOUNT_JS = r"""
                            mountStatic: mountStatic};
 })();
 """
+
+
+def pack_buffers(buffers) -> str:
+    """Command buffers as one base64 text: zlib of (4-byte LE length + buffer) each.
+
+    The browser unpacks it with ``DecompressionStream("deflate")``; compression makes
+    a scene ~5 KB and a 150-frame animation ~35 KB of page.
+    """
+    raw = b"".join(len(b).to_bytes(4, "little") + bytes(b) for b in buffers)
+    return base64.b64encode(zlib.compress(raw, 9)).decode("ascii")
+
+
+def unpack_buffers(text: str) -> list[bytes]:
+    """Inverse of :func:`pack_buffers`."""
+    raw = zlib.decompress(base64.b64decode(text))
+    out, i = [], 0
+    while i + 4 <= len(raw):
+        n = int.from_bytes(raw[i:i + 4], "little")
+        out.append(raw[i + 4:i + 4 + n])
+        i += 4 + n
+    return out
+
+
+def decode_embed(html_text: str) -> list[list[bytes]]:
+    """The command buffers of every scene embedded in an HTML text (tests, debugging)."""
+    import re
+
+    return [unpack_buffers(m) for m in re.findall(
+        r'class="lynxlab-meshcat-cmds">([A-Za-z0-9+/=\s]*)</script>', html_text)]
 
 
 def _box_style(height: int) -> str:
@@ -182,15 +226,15 @@ def embed_html(buffers, *, height: int = 420, gui: str = "closed", loop: bool = 
     if not (50 <= int(height) <= 4000):
         raise ValueError(f"height must be between 50 and 4000 px, got {height!r}")
     uid = f"lynxlab-meshcat-{next(_counter)}-{id(buffers) & 0xFFFFFF:06x}"
-    data = json.dumps([base64.b64encode(bytes(b)).decode("ascii") for b in buffers])
-    data = data.replace("</", "<\\/")
+    data = pack_buffers(buffers)
     opts = json.dumps({"gui": gui, "loop": bool(loop)})
     parts = []
     if inline_viewer:
         parts.append(f"<script>{viewer_js()}</script>")
     parts.append(
         f'<div class="lynxlab-meshcat" id="{uid}" style="{_box_style(height)}">'
-        f'<script type="application/json" class="lynxlab-meshcat-cmds">{data}</script></div>'
+        f'<script type="application/octet-stream" class="lynxlab-meshcat-cmds">{data}'
+        "</script></div>"
         f"<script>{MOUNT_JS}\nwindow.lynxlabMeshcat.mountStatic({json.dumps(uid)}, {opts});"
         "</script>")
     if caption:
