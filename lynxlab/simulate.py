@@ -288,8 +288,8 @@ def simulate(
     N = int(round(t_end / dt))
     if N < 1:
         raise ValueError(f"t_end must be at least one sample (dt={dt:g}), got {t_end!r}")
-    if N > 50_000_000:
-        raise ValueError(f"t_end/dt = {N} samples is too many")
+    if N > 20_000_000:
+        raise ValueError(f"t_end/dt = {N} samples is too long a record (> 2e7)")
     t = np.arange(N + 1) * dt
     T = N + 1
 
@@ -297,6 +297,8 @@ def simulate(
     n = None if isinstance(pl, DCMotor) else len(pl)
     R = _reference(reference, t, n)
     n = R.shape[1]
+    if T * n > 20_000_000:
+        raise ValueError(f"t_end/dt = {N} samples x {n} joints is too long a record (> 2e7)")
     motors = [pl] * n if isinstance(pl, DCMotor) else pl
 
     # exact ZOH per distinct motor, assembled block-diagonally on the flat state

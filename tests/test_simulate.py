@@ -408,3 +408,8 @@ def test_module_is_callable_like_its_function():
     a = mod(THESIS_MOTOR, DiscretePID(5.0), [0.2], t_end=0.05)
     b = simulate(THESIS_MOTOR, DiscretePID(5.0), [0.2], t_end=0.05)
     np.testing.assert_array_equal(a.theta, b.theta)
+
+
+def test_too_long_record_rejected():
+    with pytest.raises(ValueError, match="t_end"):
+        simulate(THESIS_MOTOR, DiscretePID(1.0), [1.0], t_end=1e6, dt=1e-3)
