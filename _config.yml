@@ -39,6 +39,10 @@ html:
   home_page_in_navbar: true
   extra_footer: "Built from the thesis <em>Modeling and Control of 5DOF Robot Arm Using Supervisory Control</em>; all course text is our own."
 
+latex:
+  # No PDF build; this extension is not parallel-read safe (.ci/jb_build.py reads with 2 jobs).
+  use_jupyterbook_latex: false
+
 launch_buttons:
   notebook_interface: jupyterlab
   binderhub_url: "https://mybinder.org"

@@ -67,7 +67,9 @@ def ensure_env() -> dict:
 
 def build_book(env: dict, out: Path | None = None) -> int:
     """Execute every notebook and build the HTML book, warnings as errors."""
-    cmd = [BIN / "jupyter-book", "build", ".", "-W", "--keep-going", "--all"]
+    # .ci/jb_build.py is `jupyter-book build` with Sphinx's parallel read (2 jobs), so
+    # two notebooks execute at once.
+    cmd = [PY, ROOT / ".ci" / "jb_build.py", "build", ".", "-W", "--keep-going", "--all"]
     if out is not None:
         cmd += ["--path-output", out]
     return _run(*cmd, env=env, check=False)

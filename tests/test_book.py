@@ -19,11 +19,11 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="module")
 def built_book(tmp_path_factory):
     out = tmp_path_factory.mktemp("book")
-    jb = Path(sys.executable).with_name("jupyter-book")
     env = dict(os.environ)
     env.setdefault("JUPYTER_PATH", str(Path(sys.prefix) / "share" / "jupyter"))
     proc = subprocess.run(
-        [str(jb), "build", str(ROOT), "-W", "--keep-going", "--all", "--path-output", str(out)],
+        [sys.executable, str(ROOT / ".ci" / "jb_build.py"), "build", str(ROOT), "-W",
+         "--keep-going", "--all", "--path-output", str(out)],
         cwd=ROOT, env=env, capture_output=True, text=True,
     )
     log = proc.stdout[-20000:] + proc.stderr[-20000:]
