@@ -34,7 +34,7 @@ from . import thesis
 __all__ = [
     "CONTROLLERS", "fsc_ranges", "fsc_controller", "CaseStudy", "case_study",
     "case_study_table", "Motor5Study", "motor5_study", "table_6_5", "Claim", "Verdict",
-    "CLAIMS", "judge", "check_claims", "claims_table", "metrics_row",
+    "CLAIMS", "judge", "check_claims", "claims_table", "metrics_row", "load_deviation_deg",
 ]
 
 #: The controllers of the case study, in display order.
@@ -168,7 +168,7 @@ def case_study(controllers=CONTROLLERS, *, t_end=3.0, dt=1e-3, fsc=None, load_to
 
 
 def load_deviation_deg(res, t_load) -> np.ndarray:
-    """Largest |theta - r| after the load step, per joint, degrees."""
+    """Largest ``|theta - r|`` after the load step, per joint, degrees."""
     m = res.t >= t_load
     return np.degrees(np.max(np.abs(res.theta[m] - res.r[m]), axis=0))
 

@@ -517,7 +517,7 @@ class SupervisorTable:
         return np.minimum(np.maximum(v.T, 0.0), 1.0).reshape((3,) + shape)
 
     def max_error(self, n: int = 2000, seed: int = 0) -> np.ndarray:
-        """Largest |table - exact| per output over ``n`` random inputs (seeded)."""
+        """Largest ``|table - exact|`` per output over ``n`` random inputs (seeded)."""
         rng = np.random.default_rng(seed)
         e, d = rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)
         return np.abs(self.evaluate(e, d) - np.stack(self.supervisor.evaluate(e, d))).max(axis=1)
