@@ -115,8 +115,8 @@ def tuner_figure(s: TunerSettings = TunerSettings(), fig=None):
 def flc_tuner(settings: TunerSettings = TunerSettings()):
     """The live tuner widget (needs a kernel); returns the ipywidgets box."""
     import ipywidgets as w
-    import matplotlib.pyplot as plt
     from IPython.display import display
+    from matplotlib.figure import Figure
 
     from ..fuzzy.defuzz import METHODS
 
@@ -135,8 +135,8 @@ def flc_tuner(settings: TunerSettings = TunerSettings()):
                             value=st["joint"], description="joint"),
     }
     out = w.Output()
-    with plt.ioff():
-        fig = plt.figure(figsize=(11, 4.2))
+    # a Figure outside pyplot: redrawn on every change, never shown twice by the backend
+    fig = Figure(figsize=(11, 4.2))
 
     def redraw(*_):
         s = replace(settings, **{k: c.value for k, c in ctrls.items()})
