@@ -238,3 +238,12 @@ def test_numeric_ik_bad_arguments():
         ik_numeric(LYNX6, T, damping=-1.0)
     with pytest.raises(ValueError, match="finite"):
         ik_numeric(LYNX6, T, q0=[np.nan] * 5)
+
+
+def test_slightly_non_rigid_T_reports_the_tolerance():
+    T = LYNX6.fk(np.radians(thesis.DESIRED_DEG))
+    T[:3, 0] += 3e-8  # rigid within check_transform's 1e-6, but not within ik's 1e-9
+    with pytest.raises(UnreachableError, match="within tol") as info:
+        LYNX6.ik(T)
+    assert info.value.reason == "tolerance" and info.value.amount > 1e-9
+    assert len(LYNX6.ik(T, tol=1e-6)) == len(LYNX6.ik(LYNX6.fk(np.radians(thesis.DESIRED_DEG))))

@@ -8,8 +8,9 @@ that turn a 4x4 pose into joint angles (Appendix A, Eqs. A.16-A.28).
 Joint limits. The thesis prints none. We use ranges that admit the home pose
 and the desired pose {120, 66, 100, 45, 15} deg of Chapter 6 and keep the
 geometry sensible (see :data:`LYNX6_LIMITS_DEG`). They are ours, not the
-thesis's; a stock hobby servo turns only about 180 deg, so the thesis's 120 deg
-base angle already exceeds a +/-90 deg servo centred at home.
+thesis's. A hobby servo travels at most about 180 deg, so a base servo centred at
+home could not turn to the thesis's 120 deg (the IK notebook shows which poses a
++/-90 deg arm can still take).
 """
 
 from __future__ import annotations
@@ -46,7 +47,9 @@ class UnreachableError(ValueError):
     ----------
     reason : str
         ``"reach"`` (too far or too near), ``"orientation"`` (not achievable by a
-        5-DOF arm) or ``"limits"`` (solutions exist but a joint is out of range).
+        5-DOF arm), ``"limits"`` (solutions exist but a joint is out of range) or
+        ``"tolerance"`` (the closest solution misses ``T`` by more than the tolerance,
+        e.g. for a slightly non-rigid ``T``).
     amount : float
         How far off: metres for ``"reach"``, radians for ``"orientation"``,
         radians beyond the limit for ``"limits"``.
@@ -338,9 +341,11 @@ class Lynx6(DHRobot):
                 j = int(np.argmax(excess))
                 if worst is None or excess.sum() < worst[0]:
                     worst = (excess.sum(), j, q, excess[j])
+        best_gap = None
         if sols:
             S = np.array(sols)
             dp, dr = pose_error(self.fk(S), T)
+            best_gap = (float(dp.min()), float(dr.min()))
             S = S[(dp <= tol) & (dr <= tol)]
             if len(S):
                 keep = [0]
@@ -352,7 +357,7 @@ class Lynx6(DHRobot):
                     qr = self.check_q(q_ref)
                     S = S[np.argsort(np.abs(_wrap(S - qr)).sum(axis=1), kind="stable")]
                 return S
-        if worst is not None:
+        if worst is not None and best_gap is None:
             _, j, q_best, exc = worst
             lk = self.links[j]
             others = [v for v in self.limit_violations(q_best) if not v.startswith(
@@ -367,8 +372,12 @@ class Lynx6(DHRobot):
                 float(exc),
                 self.joint_names[j],
             )
-        raise UnreachableError(  # pragma: no cover - numerical safety net
-            "no candidate reproduced T within tol", "reach", float("nan")
+        dp, dr = best_gap if best_gap is not None else (float("nan"), float("nan"))
+        raise UnreachableError(
+            f"no joint solution reproduces T within tol = {tol:g}: the closest is off by "
+            f"{dp:.3g} m and {dr:.3g} rad (T may be slightly non-rigid; pass a larger tol)",
+            "tolerance",
+            max(dp, dr),
         )
 
     def tool_pose(self, p, pitch: float, roll: float) -> np.ndarray:
