@@ -65,6 +65,8 @@ __all__ = [
     "closed_loop_poles",
     "loop_step_metrics",
     "gain_effects",
+    "locus_point",
+    "locus_branches",
 ]
 
 
@@ -657,3 +659,25 @@ def _effects_metrics(motor, G, g, t_end):
     else:
         m["load_error"] = math.nan
     return m
+
+
+def locus_point(F, s) -> tuple[float, float]:
+    """Is ``s`` on the root locus of ``K F``?  Returns ``(angle_error_deg, K)``.
+
+    ``angle_error_deg`` is how far ``arg F(s)`` is from -180 deg (0 on the
+    locus); ``K = 1/|F(s)|`` is the magnitude-condition gain.  Used to check
+    the thesis's printed design points.
+    """
+    val = complex(_evalf(_check_tf(F), complex(s)))
+    err = math.degrees(math.remainder(np.angle(val) + math.pi, 2 * math.pi))
+    return err, 1.0 / abs(val)
+
+
+def locus_branches(F, gains) -> np.ndarray:
+    """Closed-loop poles of ``1 + K F = 0`` for each ``K`` in ``gains``: (len(gains), order)."""
+    num = np.asarray(_check_tf(F).num[0][0], float)
+    den = np.asarray(F.den[0][0], float)
+    n = len(den)
+    num = np.pad(num, (n - len(num), 0))
+    out = np.array([np.sort_complex(np.roots(den + k * num)) for k in gains])
+    return out
