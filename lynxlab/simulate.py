@@ -356,12 +356,15 @@ def simulate(
         feedforward.reset(n)
 
     L2 = DIVERGENCE_LIMIT_RAD**2
+    # the controller cannot corrupt the state or the record: a read-only reference
+    # and a copy of the measurement
+    R.flags.writeable = False
     adot, bdot = Ad.dot, Bv.dot
     step = controller.step
     stable, reason, last = True, "", T
     for k in range(T):
         X[k] = x
-        y = x[1::3]  # a view of this sample's state (x is rebound, never written in place)
+        y = x[1::3].copy()
         u = step(R[k], y, dt)
         if type(u) is not np.ndarray or u.shape != (n,) or u.dtype != np.float64:
             u = np.asarray(u, dtype=float)
@@ -396,6 +399,7 @@ def simulate(
             break
 
     X = X.reshape(T, n, 3)
+    R.flags.writeable = True
     sl = slice(0, last)
     theta = X[sl, :, 1]
     ex = {key: val[sl] for key, val in extra.items()}

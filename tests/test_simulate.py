@@ -413,3 +413,21 @@ def test_module_is_callable_like_its_function():
 def test_too_long_record_rejected():
     with pytest.raises(ValueError, match="t_end"):
         simulate(THESIS_MOTOR, DiscretePID(1.0), [1.0], t_end=1e6, dt=1e-3)
+
+
+def test_controller_cannot_mutate_state_or_reference():
+    class Mutator(Zero):
+        def step(self, r, y, dt):
+            y += 1.0
+            return np.zeros(self.n)
+
+    res = simulate(THESIS_MOTOR, Mutator(), [1.0], t_end=0.01)
+    np.testing.assert_array_equal(res.theta, 0.0)  # y was a copy
+
+    class MutR(Zero):
+        def step(self, r, y, dt):
+            r[:] = 0.0
+            return np.zeros(self.n)
+
+    with pytest.raises(ValueError, match="read-only"):
+        simulate(THESIS_MOTOR, MutR(), [1.0], t_end=0.01)
