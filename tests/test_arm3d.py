@@ -387,6 +387,10 @@ def test_widget_protocol_sends_the_library_once_and_the_scene_per_view(monkeypat
     assert content["type"] == "cmds" and "to" not in content and content["seq"] == 1
     assert {c["type"] for c in _cmds(bufs)} == {"set_transform"}
     assert arm.show() is w  # every display is a view of the same live widget
+    bundle = arm._repr_mimebundle_()
+    data = bundle[0] if isinstance(bundle, tuple) else bundle  # (data, metadata) is allowed
+    assert "application/vnd.jupyter.widget-view+json" in data
+    assert "text/html" in Arm3D(mode="static")._repr_mimebundle_()
 
 
 # -- server: loopback only, no orphans -------------------------------------------------------
@@ -472,7 +476,6 @@ def test_no_orphan_server_after_a_kernel_shuts_down(how):
     from jupyter_client.manager import KernelManager
 
     km = KernelManager(kernel_name="python3")
-    km.kernel_cmd = None
     env = dict(os.environ)
     env.pop("LYNXLAB_3D_MODE", None)
     km.start_kernel(env=env)
@@ -496,6 +499,9 @@ def test_no_orphan_server_after_a_kernel_shuts_down(how):
             os.kill(km.provisioner.process.pid, signal.SIGKILL)
             km.shutdown_kernel(now=True)
     assert _gone(pid), f"meshcat server {pid} outlived its kernel ({how})"
+    from lynxlab.viz.meshcat_server import find_server_processes
+
+    assert pid not in [p for p, _ in find_server_processes()]
 
 
 def test_static_mode_starts_no_server(monkeypatch):
@@ -508,3 +514,52 @@ def test_static_mode_starts_no_server(monkeypatch):
     arm.animate(np.linspace(0, 1, 11), np.zeros((11, 5)))
     assert arm.mode == "static" and arm._sink is None
     assert len(running_servers()) == before
+
+
+@pytest.mark.parametrize("reach", [0.013, 0.1, 0.44, 0.8, 2.5, 17.0])
+def test_grid_square_is_round_and_near_a_tenth_of_the_reach(reach):
+    from lynxlab.viz.scene import grid_cell_for
+
+    cell = grid_cell_for(reach)
+    mantissa = cell / 10 ** np.floor(np.log10(cell) + 1e-9)
+    assert min(abs(mantissa - m) for m in (1, 2, 5)) < 1e-9
+    assert 0.075 * reach <= cell <= 0.5 * reach
+
+
+def test_grid_is_scaled_to_the_square_and_lies_under_the_base_plate():
+    arm = Arm3D(mode="static")
+    tf = _transforms(arm.state.buffers())
+    G = tf["/Grid"]
+    np.testing.assert_allclose(np.diag(G)[:3], arm.grid_cell / 0.5)  # meshcat: 0.5 m squares
+    base = tf["/meshcat/lynx6/frame_0"] @ tf["/meshcat/lynx6/frame_0/base"]
+    plate = _objects(arm.state.buffers())["/meshcat/lynx6/frame_0/base"]["geometries"][0]
+    bottom = (base @ [0, -plate["height"] / 2, 0, 1])[2]
+    assert G[2, 3] == pytest.approx(bottom, abs=1e-6)
+
+
+def test_executing_a_notebook_the_way_the_book_does_leaves_no_server(tmp_path):
+    """The Sphinx extension's environment (static mode) in a real kernel: no server at all."""
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    from lynxlab.viz.meshcat_server import find_server_processes
+
+    before = {p for p, _ in find_server_processes()}
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell(
+        "import numpy as np\nfrom lynxlab.viz import arm3d\n"
+        "v = arm3d.show(np.zeros(5)); a = arm3d.animate(np.linspace(0, 1, 5), np.zeros((5, 5)))\n"
+        "print(arm3d.default_arm().mode); v")]
+    old = os.environ.get("LYNXLAB_3D_MODE")
+    os.environ["LYNXLAB_3D_MODE"] = "static"  # what sphinx_meshcat.setup() does
+    try:
+        nbclient.NotebookClient(nb, timeout=120, kernel_name="python3").execute()
+    finally:
+        if old is None:
+            os.environ.pop("LYNXLAB_3D_MODE", None)
+        else:
+            os.environ["LYNXLAB_3D_MODE"] = old
+    outs = nb.cells[0].outputs
+    assert outs[0]["text"].strip() == "static"
+    html = outs[1]["data"]["text/html"]
+    assert "lynxlab-meshcat-cmds" in html and "You can open the visualizer" not in html
+    assert {p for p, _ in find_server_processes()} <= before

@@ -42,7 +42,7 @@ import sys
 
 import numpy as np
 
-from .scene import ROOT, ArmScene, SceneState, set_view
+from .scene import ROOT, ArmScene, ArmStyle, SceneState, grid_cell_for, set_view
 
 __all__ = ["Arm3D", "show", "set_pose", "animate", "target", "ik_branches", "default_arm",
            "set_default_mode", "auto_mode", "MODES"]
@@ -172,9 +172,12 @@ class Arm3D:
             arm = ArmScene(self.robot, self.state, prefix=prefix, base=_translate([0, y, floor]))
             arm.build(frames=frames)
             self.arms.append(arm)
-        wide = 1.0 + 0.55 * (copies - 1)
+        wide = 1.0 + 0.5 * (copies - 1)
+        #: side of a grid square, m (the grid lies under the base plate)
+        self.grid_cell = grid_cell_for(reach)
         set_view(self.state, reach, distance=2.5 * wide,
-                 azimuth_deg=-55.0 if copies == 1 else -15.0, floor=floor)
+                 azimuth_deg=-55.0 if copies == 1 else -15.0,
+                 floor=floor - ArmStyle().base_height * reach, grid_cell=self.grid_cell)
         self.q = [np.zeros(self.robot.n) for _ in self.arms]
         self.caption: str | None = None
         self._sink = None
@@ -371,9 +374,22 @@ class Arm3D:
             return sink
         return _ServerView(sink.web_url, self.height, cap)
 
-    def _repr_html_(self):  # an Arm3D as the last expression of a cell shows itself
+    def _repr_mimebundle_(self, include=None, exclude=None):
+        """An Arm3D as the last expression of a cell shows itself (as :meth:`show`)."""
         d = self._display()
-        return d._repr_html_() if hasattr(d, "_repr_html_") else None
+        if hasattr(d, "_repr_mimebundle_"):
+            return d._repr_mimebundle_(include=include, exclude=exclude)
+        return {"text/html": d._repr_html_(), "text/plain": repr(self)}
+
+    def open(self) -> str:
+        """``"server"`` mode: open the viewer in a browser tab (e.g. from a script)."""
+        import webbrowser
+
+        if self.mode != "server":
+            raise RuntimeError(f"open() needs mode='server', this scene is {self.mode!r}")
+        url = self._live().web_url
+        webbrowser.open(url, new=2)
+        return url
 
     def __repr__(self) -> str:
         return f"<Arm3D {self.robot.name} mode={self.mode!r} copies={len(self.arms)}>"

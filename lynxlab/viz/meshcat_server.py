@@ -25,7 +25,7 @@ import sys
 import threading
 import weakref
 
-__all__ = ["LoopbackServer", "running_servers"]
+__all__ = ["LoopbackServer", "running_servers", "find_server_processes"]
 
 HOST = "127.0.0.1"
 _LIVE: weakref.WeakSet = weakref.WeakSet()
@@ -34,6 +34,32 @@ _LIVE: weakref.WeakSet = weakref.WeakSet()
 def running_servers() -> list[LoopbackServer]:
     """The servers this process started that are still running."""
     return [s for s in list(_LIVE) if s.alive]
+
+
+def find_server_processes() -> list[tuple[int, str]]:
+    """Every meshcat server process on this machine (ours or meshcat's own), from /proc.
+
+    ``(pid, command line)`` pairs; zombies are left out. For checks that a kernel or a
+    book build left no server behind. Linux only (empty elsewhere).
+    """
+    out = []
+    proc = "/proc"
+    if not os.path.isdir(proc):
+        return out
+    for name in os.listdir(proc):
+        if not name.isdigit():
+            continue
+        try:
+            with open(f"{proc}/{name}/cmdline", "rb") as f:
+                cmd = f.read().replace(b"\0", b" ").decode("utf-8", "replace").strip()
+            with open(f"{proc}/{name}/stat") as f:
+                state = f.read().rsplit(")", 1)[-1].split()[0]
+        except OSError:
+            continue
+        if state != "Z" and ("lynxlab.viz.meshcat_server" in cmd
+                             or "meshcat.servers.zmqserver" in cmd):
+            out.append((int(name), cmd))
+    return out
 
 
 class LoopbackServer:

@@ -396,15 +396,17 @@ class ArmScene:
 
 def set_view(state: SceneState, reach: float, *, distance: float = 2.5,
              azimuth_deg: float = -55.0, elevation_deg: float = 22.0, fov_deg: float = 35.0,
-             floor: float = 0.0) -> list[bytes]:
+             floor: float = 0.0, grid_cell: float | None = None) -> list[bytes]:
     """Camera, grid and axes of meshcat's default scene, scaled to an arm of ``reach`` m.
 
     meshcat's camera sits under ``/Cameras/default/rotated``, a frame turned +90 deg
     about x (three.js is y-up, the scene z-up): a world point (x, y, z) is (x, z, -y)
-    there; it looks at the scene origin. The 20 m default grid is scaled to ~2.5 reach
-    and put at height ``floor``; meshcat's 0.5 m world axes are hidden (the arm draws
-    its own DH frames).
+    there; it looks at the scene origin. meshcat's 20 m grid of 0.5 m squares is scaled
+    to squares of ``grid_cell`` m (default :func:`grid_cell_for` ``reach``) and put at
+    height ``floor``; meshcat's 0.5 m world axes are hidden (the arm draws its own DH
+    frames).
     """
+    cell = grid_cell_for(reach) if grid_cell is None else float(grid_cell)
     az, el = math.radians(azimuth_deg), math.radians(elevation_deg)
     d = distance * reach
     world = np.array([d * math.cos(el) * math.cos(az), d * math.cos(el) * math.sin(az),
@@ -413,8 +415,19 @@ def set_view(state: SceneState, reach: float, *, distance: float = 2.5,
     out = [state.set_property(cam, "position", [float(world[0]), float(world[2]),
                                                 float(-world[1])]),
            state.set_property(cam, "fov", float(fov_deg))]
-    g = np.diag([reach / 8, reach / 8, reach / 8, 1.0])
+    k = cell / 0.5
+    g = np.diag([k, k, k, 1.0])
     g[2, 3] = floor
     out.append(state.set_transform("/Grid", g))
     out.append(state.set_property("/Axes", "visible", False))
     return out
+
+
+def grid_cell_for(reach: float) -> float:
+    """A round grid square (1, 2 or 5 times a power of ten metres) near ``reach / 10``."""
+    x = reach / 10.0
+    e = math.floor(math.log10(x))
+    for m in (1.0, 2.0, 5.0, 10.0):
+        if m * 10.0**e >= x * 0.75:
+            return m * 10.0**e
+    return 10.0 ** (e + 1)
