@@ -144,10 +144,11 @@ def test_printed_equations_verdicts_agree_with_numbers():
     s23, c23 = math.sin(q[1] + q[2]), math.cos(q[1] + q[2])
     printed_c4 = (H[2, 1] + s5 * s4 * c23) / (s5 * s23)
     assert printed_c4 == pytest.approx(-c4)
-    holds, _, _ = sdh.check_printed_equation("A.26 (c4)")
+    holds, _, _ = sdh.check_printed_equation("A.26 (c4)", simplify=False)
     assert not holds
+    assert not sdh.check_printed_equation("A.24", simplify=False)[0]
     for key in ("A.18", "A.19", "A.20", "A.21", "A.25", "A.26 (s4)"):
-        assert sdh.check_printed_equation(key)[0], key
+        assert sdh.check_printed_equation(key, simplify=False)[0], key
 
 
 def test_import_lynxlab_does_not_import_sympy():

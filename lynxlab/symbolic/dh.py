@@ -297,7 +297,7 @@ def _vanishes(expr, n: int = 12, seed: int = 0) -> bool:
     return True
 
 
-def check_printed_equation(key: str):
+def check_printed_equation(key: str, simplify: bool = True):
     """Does the printed scalar equation ``key`` (see :data:`PRINTED_EQUATIONS`) hold?
 
     The verdict is numerical (the two sides agree at random points to 1e-10); the two
@@ -307,13 +307,15 @@ def check_printed_equation(key: str):
     -------
     holds : bool
     left, right : sympy expressions
-        ``trigsimp`` of each side, in shorthand.
+        Each side in shorthand (``trigsimp``-ed if ``simplify``; skip that for speed).
     """
     if key not in PRINTED_EQUATIONS:
         raise KeyError(f"no printed equation {key!r}; known: {sorted(PRINTED_EQUATIONS)}")
     lhs, rhs = (parse_shorthand(t) for t in PRINTED_EQUATIONS[key])
     holds = _vanishes(lhs - rhs)
-    return holds, shorthand(sp.trigsimp(lhs)), shorthand(sp.trigsimp(rhs))
+    if simplify:
+        lhs, rhs = sp.trigsimp(lhs), sp.trigsimp(rhs)
+    return holds, shorthand(lhs), shorthand(rhs)
 
 
 class Discrepancy(tuple):
