@@ -146,6 +146,10 @@ def test_printed_equations_verdicts_agree_with_numbers():
     assert printed_c4 == pytest.approx(-c4)
     holds, _, _ = sdh.check_printed_equation("A.26 (c4)", simplify=False)
     assert not holds
+    c1, s1 = math.cos(q[0]), math.sin(q[0])
+    printed_24 = (-c1 * H[0, 1] + s1 * H[1, 1], -s5 * c4 * c23 - s5 * s4 * s23)
+    assert abs(printed_24[0] - printed_24[1]) > 1e-3  # A.24 fails in numbers too
+    assert c1 * H[0, 1] + s1 * H[1, 1] == pytest.approx(-s5 * math.cos(q[1] + q[2] + q[3]))
     assert not sdh.check_printed_equation("A.24", simplify=False)[0]
     for key in ("A.18", "A.19", "A.20", "A.21", "A.25", "A.26 (s4)"):
         assert sdh.check_printed_equation(key, simplify=False)[0], key
