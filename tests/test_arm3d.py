@@ -352,7 +352,7 @@ def test_sphinx_extension_selects_static_mode_and_ships_the_viewer(tmp_path, mon
     from lynxlab.viz import sphinx_meshcat
     from lynxlab.viz.static_embed import ASSET_NAME, viewer_js
 
-    monkeypatch.delenv("LYNXLAB_3D_MODE", raising=False)
+    monkeypatch.setenv("LYNXLAB_3D_MODE", "server")  # restored after the test
     events, js = {}, []
     app = SimpleNamespace(connect=lambda ev, fn: events.setdefault(ev, fn),
                           add_js_file=js.append, outdir=str(tmp_path),

@@ -103,6 +103,9 @@ def _changed_pixels(a, b) -> int:
 def test_live_widget_in_jupyterlab_follows_set_pose():
     pytest.importorskip("jupyterlab")
     from lynxlab.viz._livecheck import LabSession, arm_pixels, png_pixels
+    from lynxlab.viz.meshcat_server import find_server_processes
+
+    servers_before = {p for p, _ in find_server_processes()}
 
     cells = [
         "import numpy as np\nfrom lynxlab.viz.arm3d import Arm3D\n"
@@ -132,6 +135,11 @@ def test_live_widget_in_jupyterlab_follows_set_pose():
         after = png_pixels(b.screenshot(clip))
         assert _changed_pixels(before, after) > 500
         print(f"\nwidget comm: set_pose -> frame drawn {drawn - sent:.0f} ms")
+        # no port: the kernel started no meshcat server, the page talks only to JupyterLab
+        assert {p for p, _ in find_server_processes()} <= servers_before
+        hosts = b.eval("Array.from(new Set(performance.getEntriesByType('resource')"
+                       ".map(e => new URL(e.name).host)))")
+        assert set(hosts) <= {f"127.0.0.1:{lab.port}"}, hosts
         errors = [e for e in b.console_errors() if "meshcat" in e.lower() or "lynxlab" in e]
         assert errors == []
 
