@@ -491,6 +491,13 @@ class SupervisorTable:
         coef = np.where(sel[None, None, None], planes[1], planes[0])  # (tri, coeff, out, i, j)
         self._coef = np.ascontiguousarray(coef.reshape(2, 3, 3, -1).transpose(3, 0, 2, 1))
         self._main = main.ravel()
+        # the same planes as Python floats, for the few-joint hot path
+        self._coef_py = self._coef.reshape(len(self._main), 2, 9).tolist()
+        self._main_py = self._main.tolist()
+
+    #: up to this many points, :meth:`evaluate` uses plain Python floats (numpy's
+    #: per-call overhead dominates for the five joints of a simulation step)
+    SMALL = 16
 
     def evaluate(self, e_n, de_n):
         """``(K'p, K'i, K'd)`` as a (3, ...) array, inputs clipped to [-1, 1].
@@ -502,6 +509,9 @@ class SupervisorTable:
         if e_n.shape != de_n.shape:
             e_n, de_n = np.broadcast_arrays(e_n, de_n)
         shape = e_n.shape
+        if e_n.size <= self.SMALL:
+            return self._evaluate_small(e_n.ravel().tolist(),
+                                        de_n.ravel().tolist()).reshape((3,) + shape)
         z = np.concatenate((e_n.reshape(1, -1), de_n.reshape(1, -1)))
         if np.isnan(z).any():
             raise SupervisorError("supervisor inputs e_n / de_n contain NaN")
@@ -515,6 +525,34 @@ class SupervisorTable:
         tri = np.where(self._main[sq], fx < fy, fx + fy > 1.0).astype(np.intp)
         v = np.matmul(self._coef[sq, tri], w)[..., 0]  # (m, 3 outputs)
         return np.minimum(np.maximum(v.T, 0.0), 1.0).reshape((3,) + shape)
+
+    def _evaluate_small(self, es, ds):
+        """:meth:`evaluate` for a few points, in plain Python (same planes, same clipping)."""
+        n1 = self._n - 1
+        h = 0.5 * n1
+        top = n1 - 1
+        main, coef = self._main_py, self._coef_py
+        o0, o1, o2 = [], [], []
+        for e, d in zip(es, ds, strict=True):
+            if e != e or d != d:
+                raise SupervisorError("supervisor inputs e_n / de_n contain NaN")
+            x = (-1.0 if e < -1.0 else 1.0 if e > 1.0 else e) * h + h
+            y = (-1.0 if d < -1.0 else 1.0 if d > 1.0 else d) * h + h
+            i = int(x)
+            j = int(y)
+            if i > top:
+                i = top
+            if j > top:
+                j = top
+            fx = x - i
+            fy = y - j
+            sq = i * n1 + j
+            tri = (fx < fy) if main[sq] else (fx + fy > 1.0)
+            c = coef[sq][1 if tri else 0]
+            for out, k in ((o0, 0), (o1, 3), (o2, 6)):
+                v = c[k] + c[k + 1] * fx + c[k + 2] * fy
+                out.append(0.0 if v < 0.0 else 1.0 if v > 1.0 else v)
+        return np.array((o0, o1, o2))
 
     def max_error(self, n: int = 2000, seed: int = 0) -> np.ndarray:
         """Largest ``|table - exact|`` per output over ``n`` random inputs (seeded)."""

@@ -232,3 +232,17 @@ def test_telemetry_and_reset_shapes():
     # first sample: e is PB, de is 0 -> rule (PB, ZE): Kp B, Ki S, Kd S
     assert tel["Kp"] == pytest.approx(np.full(5, 2.0))
     assert tel["Ki"] == pytest.approx(np.zeros(5))
+
+
+def test_table_small_python_path_equals_vectorised_path(sup):
+    tab = sup.lookup(16)
+    rng = np.random.default_rng(11)
+    e, d = rng.uniform(-1.3, 1.3, 200), rng.uniform(-1.3, 1.3, 200)
+    e[:4] = [1.0, -1.0, 1 / 3, 0.0]  # nodes and edges
+    d[:4] = [1.0, -1.0, -2 / 3, 0.0]
+    big = tab.evaluate(e, d)  # 200 points: numpy path
+    small = np.concatenate([tab.evaluate(e[k:k + 5], d[k:k + 5]) for k in range(0, 200, 5)],
+                           axis=1)
+    np.testing.assert_allclose(small, big, rtol=0, atol=1e-13)
+    with pytest.raises(SupervisorError, match="NaN"):
+        tab.evaluate(np.array([0.0, np.nan]), np.zeros(2))
