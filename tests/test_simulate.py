@@ -8,6 +8,7 @@ import control
 import numpy as np
 import pytest
 
+from lynxlab import thesis
 from lynxlab.motor import LYNX6_MOTORS, MOTOR5, THESIS_MOTOR, DCMotor
 from lynxlab.simulate import DIVERGENCE_LIMIT_RAD, LoadStep, SimResult, discretize, simulate
 
@@ -70,7 +71,8 @@ def discrete_loop(motor, pid, dt, t, r):
     return control.forced_response(L, t, r).outputs
 
 
-THESIS_PID = (14.0, 1.4, 0.16, 0.002)  # Appendix B gains with a 2 ms derivative filter
+#: Appendix B's gains with a 2 ms derivative filter (our choice)
+THESIS_PID = (thesis.APPENDIX_B["Kp"], thesis.APPENDIX_B["Ki"], thesis.APPENDIX_B["Kd"], 0.002)
 
 
 # --------------------------------------------------------------- python-control
@@ -201,12 +203,12 @@ def test_discretize_matches_control_c2d():
 # ---------------------------------------------------------------- behaviour
 def test_saturation_matches_hand_loop():
     dt, lim = 1e-3, 2.0
-    pid = DiscretePID(14.0, 1.4, 0.16, 0.002)
+    pid = DiscretePID(*THESIS_PID)
     res = simulate(THESIS_MOTOR, pid, [1.0], t_end=1.0, dt=dt, u_limit=lim)
     assert np.max(np.abs(res.u)) <= lim
     assert np.any(np.abs(res.u) == lim)
     P = control.c2d(THESIS_MOTOR.ss()[0, 0], dt, "zoh")
-    ref = DiscretePID(14.0, 1.4, 0.16, 0.002)
+    ref = DiscretePID(*THESIS_PID)
     ref.reset(1)
     x = np.zeros(3)
     ys = []

@@ -8,6 +8,7 @@ import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from lynxlab import thesis
 from lynxlab.motor import MOTOR5, THESIS_MOTOR, DCMotor
 from lynxlab.symbolic import motor as sm
 
@@ -92,16 +93,22 @@ def test_printed_A48_is_speed_and_lost_its_sign():
 
 def test_numbers_of_thesis_motor():
     num, den = sm.coefficients(sm.position_tf(), THESIS_MOTOR)
-    assert num[0] == pytest.approx(19648.8, rel=1e-5)
-    np.testing.assert_allclose(den, [1.0, 201.0033, 6289.716, 0.0], rtol=1e-5)
+    p = thesis.TABLE_2_2  # by hand from the table: eq. 2.28 with the R_a B_m term
+    lead = p["Jm"] * p["La"]
+    assert num[0] == pytest.approx(p["Kt"] / lead, rel=1e-12)
+    expect = [1.0, (p["La"] * p["Bm"] + p["Jm"] * p["Ra"]) / lead,
+              (p["Ra"] * p["Bm"] + p["Kt"] * p["Kb"]) / lead, 0.0]
+    np.testing.assert_allclose(den, expect, rtol=1e-12)
+    np.testing.assert_allclose(den, thesis.EQ_2_28["den"], rtol=1e-3)  # printed, rounded
     sub = sm.substitute(sm.position_tf(), {"Jm": 1, "Bm": 0, "Kb": 1, "Kt": 1, "Ra": 1, "La": 1})
     assert sp.simplify(sub - 1 / (sm.s * (sm.s**2 + sm.s + 1))) == 0
 
 
 def test_motor5_symbolic_matches_eq_6_1():
     num, den = sm.coefficients(sm.position_tf(), MOTOR5)
-    np.testing.assert_allclose(num, [1.5 / 8.75e-7], rtol=1e-10)
-    np.testing.assert_allclose(den, [1.0, 0.002 / 8.75e-7, 0.006817 / 8.75e-7, 0.0], rtol=1e-10)
+    pn, pd = np.array(thesis.EQ_6_1["num"]), np.array(thesis.EQ_6_1["den"])
+    np.testing.assert_allclose(num, pn / pd[0], rtol=1e-10)
+    np.testing.assert_allclose(den, pd / pd[0], rtol=1e-10)
 
 
 def test_latex():
