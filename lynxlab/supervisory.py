@@ -49,6 +49,7 @@ Design decisions (the thesis leaves them open; each is a parameter):
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -59,7 +60,7 @@ __all__ = [
     "INPUT_TERMS", "OUTPUTS", "OUTPUT_TERMS", "RULE_TABLES", "rule_table",
     "check_table_c3", "text_rules_check", "input_terms", "output_terms",
     "GainRange", "gain_ranges_around", "FuzzySupervisor", "FuzzySupervisoryPID",
-    "SupervisorError", "SupervisorTable",
+    "SupervisorError", "SupervisorTable", "default_supervisor",
 ]
 
 #: The seven linguistic values of e and de (Fig. 5.3), NB .. PB.
@@ -429,6 +430,16 @@ class FuzzySupervisor:
         }
 
 
+@functools.lru_cache(maxsize=1)
+def default_supervisor() -> FuzzySupervisor:
+    """The default :class:`FuzzySupervisor` (MIMO, Tables 5.1-5.3), built once per process.
+
+    A supervisor does not change after construction, so controllers may share it
+    (and its tabulated fast path).
+    """
+    return FuzzySupervisor()
+
+
 def _mimo_rules(table):
     from lynxlab.fuzzy.inference import Rule
 
@@ -573,7 +584,7 @@ class FuzzySupervisoryPID:
         Ranges of eqs. (5.3)-(5.5); scalars or per joint (n,). See
         :func:`gain_ranges_around` to set them around Ziegler-Nichols gains.
     supervisor : FuzzySupervisor, optional
-        Default: ``FuzzySupervisor()`` (MIMO, Tables 5.1-5.3).
+        Default: :func:`default_supervisor` (MIMO, Tables 5.1-5.3, shared).
     e_max : float, (n,) array or "auto"
         Error scaling (rad): ``e_n = e / e_max``. "auto": ``|e|`` at the first
         sample after :meth:`reset`, per joint (floored at 1e-6 rad).
@@ -599,7 +610,7 @@ class FuzzySupervisoryPID:
                  tau_de=TAU_DE, fast=16, evaluator=None, **pid_kwargs):
         self.ranges = {"Kp": _as_range(Kp, "Kp"), "Ki": _as_range(Ki, "Ki"),
                        "Kd": _as_range(Kd, "Kd")}
-        self.supervisor = FuzzySupervisor() if supervisor is None else supervisor
+        self.supervisor = default_supervisor() if supervisor is None else supervisor
         if not isinstance(self.supervisor, FuzzySupervisor):
             raise TypeError(f"supervisor must be a FuzzySupervisor, got {type(supervisor)}")
         self.e_max = self._scale(e_max, "e_max")
