@@ -36,8 +36,8 @@ import numpy as np
 from . import thesis
 from .motor import LYNX6_MOTORS, DCMotor
 
-__all__ = ["IJCGains", "thesis_pid_gains", "thesis_pid", "run_ijc", "ijc_metrics", "load_deviation_deg",
-           "JOINT_NAMES"]
+__all__ = ["IJCGains", "thesis_pid_gains", "thesis_pid", "run_ijc", "ijc_metrics",
+           "load_deviation_deg", "JOINT_NAMES"]
 
 #: Joint names of Table 6.1 (the gripper is not a DH joint and is not controlled here).
 JOINT_NAMES = tuple(name for name, _ in thesis.TABLE_6_1[:5])
