@@ -86,6 +86,8 @@ class FastMamdani:
     """
 
     def __init__(self, system: MamdaniSystem, force_generic: bool = False):
+        if not isinstance(system, MamdaniSystem):
+            raise ValueError(f"FastMamdani needs a MamdaniSystem, got {type(system).__name__}")
         if system.defuzz != "centroid":
             raise ValueError(
                 f"FastMamdani is exact for defuzz='centroid' only, got {system.defuzz!r}; "
