@@ -16,14 +16,22 @@ Compares, in one run on this machine,
 checks that the trajectories are identical (max difference printed), prints the
 speed ratios (goal >= 100x for the engine), and the live tuner's update time
 (simulation + metrics; goal < 30 ms).  Timings are the best of a few repeats
-(the machine is shared); no assertion on speed.
+(the machine is shared); no assertion on speed.  BLAS is pinned to one thread
+(small matrices only), unless the environment already says otherwise.
 """
 
 from __future__ import annotations
 
-import time
+import os
 
-import numpy as np
+# Small matrices only: BLAS worker threads cost more than they give (and thrash on a
+# shared 2-core machine). Set before numpy is imported; an explicit setting wins.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
 
 
 def best_of(fn, repeat):

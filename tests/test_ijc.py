@@ -48,3 +48,30 @@ def test_bad_input():
     with pytest.raises(TypeError, match="DCMotor"):
         thesis_pid_gains(("x",))
     assert thesis_pid_gains(THESIS_MOTOR).Kp.shape == (1,)
+
+
+def test_unstable_gains_give_nan_metrics_with_a_reason():
+    from lynxlab.pid import PID
+
+    res = run_ijc(PID(500.0, 0.0, 0.0), t_end=1.0)
+    assert not res.stable
+    for m in ijc_metrics(res):
+        assert math.isnan(m.overshoot_pct) and m.reason
+
+
+def test_load_deviation_is_linear_in_the_torque():
+    from lynxlab.ijc import load_deviation_deg
+
+    kw = dict(motors=LYNX6_MOTORS[:1], target_deg=(120.0,), t_end=1.5)
+    g = thesis_pid_gains(LYNX6_MOTORS[:1])
+
+    def make():
+        from lynxlab.pid import PID
+
+        return PID(g.Kp, g.Ki, g.Kd)
+
+    d1 = load_deviation_deg(make, [LoadStep(1.0, -0.01)], **kw)[2]
+    d2 = load_deviation_deg(make, [LoadStep(1.0, -0.03)], **kw)[2]
+    assert np.allclose(d2, 3 * d1, rtol=1e-9)
+    with pytest.raises(ValueError, match="loads"):
+        load_deviation_deg(make, [], **kw)

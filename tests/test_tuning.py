@@ -126,3 +126,27 @@ def test_bad_input():
         root_locus_design(G, speedup=-1.0)
     with pytest.raises(ValueError, match="NaN"):
         reaction_curve(np.arange(10.0), np.full(10, np.nan))
+
+
+def test_locus_point_and_branches_agree():
+    from lynxlab.tuning import locus_branches, locus_point
+
+    d = root_locus_design(G)
+    st = d.stages[0]
+    ang, k = locus_point(G, st.pole)
+    assert abs(ang) < 1e-6 and math.isclose(k, st.K, rel_tol=1e-9)
+    br = locus_branches(G, [st.K])[0]
+    assert np.min(np.abs(br - st.pole)) < 1e-6 * abs(st.pole)
+
+
+def test_gain_effects_rows_follow_the_loop():
+    from lynxlab.tuning import gain_effects
+
+    rows = gain_effects(THESIS_MOTOR, 13.0, 1.3, 0.15)
+    assert len(rows) == 12
+    get = {(g, k): (b, a) for g, k, b, a in rows}
+    # doubling Kd damps the loop; doubling Ki lowers the error left after a load step
+    assert get[("Kd", "overshoot_pct")][1] < get[("Kd", "overshoot_pct")][0]
+    assert get[("Ki", "load_error")][1] < get[("Ki", "load_error")][0]
+    base = loop_step_metrics(G, 13.0, 1.3, 0.15)
+    assert math.isclose(get[("Kp", "overshoot_pct")][0], base["overshoot_pct"])
