@@ -1,7 +1,7 @@
 """Feedforward rejection of a measured load torque (thesis §3.3, eqs. 3.14-3.19).
 
-What this module holds
-----------------------
+**What this module holds**
+
 * :func:`gcd_tf` -- the thesis's compensator ``G_cd`` of eq. (3.19) for a
   motor and a PID, as a python-control TF (with the gear ratio the thesis
   leaves out).

@@ -1,7 +1,7 @@
 """Independent joint control of the Lynx6 (thesis §3.4 and Chapter 6).
 
-What this module holds
-----------------------
+**What this module holds**
+
 * :func:`run_ijc` -- the Chapter 6 test move: every joint from the home pose
   to :data:`lynxlab.thesis.DESIRED_DEG` at once, one controller per joint
   (any controller of the course's protocol), optional load steps and
@@ -15,8 +15,8 @@ Independent joint control treats each joint as its own SISO loop: the coupling
 torques between links are ignored (they would enter as load torques), which is
 what Figs. 3.12-3.16 and D.1 build in SIMULINK.
 
-Where the per-joint gains come from
------------------------------------
+**Where the per-joint gains come from**
+
 The thesis prints one PID design (Appendix B, for the Table 2.2 motor:
 ``Kp = 14, Ki = 1.4, Kd = 0.16``) and no gains for the individual joints of
 Table 6.3.  The course therefore applies the *same procedure* (Appendix B's

@@ -1,7 +1,7 @@
 """PID controllers: the three textbook forms and a discrete PID for the engine.
 
-What this module holds
-----------------------
+**What this module holds**
+
 * The parallel, ideal and series forms of the thesis (eqs. 3.4-3.6) as small
   frozen dataclasses, with exact conversions between them.
 * :func:`pid_tf` -- the continuous controller as a python-control transfer
@@ -10,8 +10,8 @@ What this module holds
   (:func:`lynxlab.simulate.simulate`) calls once per sample. It follows the
   controller protocol of the course: ``reset(n)`` and ``step(r, y, dt) -> u``.
 
-Discretisation of :class:`PID`
-------------------------------
+**How PID is sampled**
+
 With ``e_k = r_k - y_k`` and sample time ``dt`` the controller output is
 
     u_k = Kp e_k + I_k + Kd * f_k

@@ -18,8 +18,8 @@ notebook can show where each number comes from.
 * :func:`root_locus_design` -- Appendix B: dominant pole from the overshoot
   specification, PD zero from the angle condition, ideal PI zero, gains.
 
-How the reaction-curve methods meet a type-1 plant
---------------------------------------------------
+**How the reaction-curve methods meet a type-1 plant**
+
 The motor's position TF has a pole at ``s = 0``: its open-loop step response is
 a ramp, not the S-curve of Fig. 3.3, so it has no final value ``K`` and its
 inflection is at infinity.  Two honest ways out are implemented:

@@ -1,7 +1,7 @@
 """The live PID tuner of Chapter 3 (ipywidgets + matplotlib).
 
-What this module holds
-----------------------
+**What this module holds**
+
 * :class:`TunerState` -- the tuner's settings (gains, derivative filter,
   voltage limit, load on/off, feedforward on/off), validated.
 * :func:`evaluate` -- one tuner update without any display: simulation,
@@ -83,7 +83,8 @@ class TunerResult:
     stable: bool
     poles: np.ndarray  #: sampled closed-loop poles (z-plane) of the linear loop
     metrics: object  #: lynxlab.metrics.StepMetrics
-    deviation_deg: float  #: max |theta - theta_without_load| after the load step (nan if no load)
+    #: max ``|theta - theta_unloaded|`` after the load step, deg (nan without a load)
+    deviation_deg: float
     verdict: str
 
 
