@@ -475,8 +475,12 @@ def test_no_orphan_server_after_the_python_process_ends(how):
 def test_no_orphan_server_after_a_kernel_shuts_down(how):
     from jupyter_client.manager import KernelManager
 
+    from lynxlab.viz.meshcat_server import find_server_processes
+
+    tag = f"kernel-{how}-{os.getpid()}-{time.time_ns()}"
+    marker = f"LYNXLAB_TEST_MARKER={tag}"
     km = KernelManager(kernel_name="python3")
-    env = dict(os.environ)
+    env = dict(os.environ, LYNXLAB_TEST_MARKER=tag)
     env.pop("LYNXLAB_3D_MODE", None)
     km.start_kernel(env=env)
     kc = km.client()
@@ -491,6 +495,7 @@ def test_no_orphan_server_after_a_kernel_shuts_down(how):
                        if m["header"]["msg_type"] == "stream")
         pid = int(text.split()[-1])
         assert not _gone(pid, timeout=0.5)
+        assert [p for p, _ in find_server_processes(marker)] == [pid]  # the check sees it
     finally:
         kc.stop_channels()
         if how == "shutdown":
@@ -499,9 +504,10 @@ def test_no_orphan_server_after_a_kernel_shuts_down(how):
             os.kill(km.provisioner.process.pid, signal.SIGKILL)
             km.shutdown_kernel(now=True)
     assert _gone(pid), f"meshcat server {pid} outlived its kernel ({how})"
-    from lynxlab.viz.meshcat_server import find_server_processes
-
-    assert pid not in [p for p, _ in find_server_processes()]
+    deadline = time.monotonic() + 10
+    while find_server_processes(marker) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert find_server_processes(marker) == []
 
 
 def test_static_mode_starts_no_server(monkeypatch):
@@ -543,23 +549,25 @@ def test_executing_a_notebook_the_way_the_book_does_leaves_no_server(tmp_path):
     nbclient = pytest.importorskip("nbclient")
     from lynxlab.viz.meshcat_server import find_server_processes
 
-    before = {p for p, _ in find_server_processes()}
+    marker = f"LYNXLAB_TEST_MARKER=nb-{os.getpid()}-{time.time_ns()}"
     nb = nbformat.v4.new_notebook()
     nb.cells = [nbformat.v4.new_code_cell(
         "import numpy as np\nfrom lynxlab.viz import arm3d\n"
         "v = arm3d.show(np.zeros(5)); a = arm3d.animate(np.linspace(0, 1, 5), np.zeros((5, 5)))\n"
         "print(arm3d.default_arm().mode); v")]
-    old = os.environ.get("LYNXLAB_3D_MODE")
+    saved = {k: os.environ.get(k) for k in ("LYNXLAB_3D_MODE", "LYNXLAB_TEST_MARKER")}
     os.environ["LYNXLAB_3D_MODE"] = "static"  # what sphinx_meshcat.setup() does
+    os.environ["LYNXLAB_TEST_MARKER"] = marker.split("=", 1)[1]  # the kernel inherits it
     try:
         nbclient.NotebookClient(nb, timeout=120, kernel_name="python3").execute()
     finally:
-        if old is None:
-            os.environ.pop("LYNXLAB_3D_MODE", None)
-        else:
-            os.environ["LYNXLAB_3D_MODE"] = old
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
     outs = nb.cells[0].outputs
     assert outs[0]["text"].strip() == "static"
     html = outs[1]["data"]["text/html"]
     assert "lynxlab-meshcat-cmds" in html and "You can open the visualizer" not in html
-    assert {p for p, _ in find_server_processes()} <= before
+    assert find_server_processes(marker) == []

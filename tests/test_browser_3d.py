@@ -105,8 +105,6 @@ def test_live_widget_in_jupyterlab_follows_set_pose():
     from lynxlab.viz._livecheck import LabSession, arm_pixels, png_pixels
     from lynxlab.viz.meshcat_server import find_server_processes
 
-    servers_before = {p for p, _ in find_server_processes()}
-
     cells = [
         "import numpy as np\nfrom lynxlab.viz.arm3d import Arm3D\n"
         "arm = Arm3D(mode='widget')\narm.show(np.zeros(5))",
@@ -136,7 +134,7 @@ def test_live_widget_in_jupyterlab_follows_set_pose():
         assert _changed_pixels(before, after) > 500
         print(f"\nwidget comm: set_pose -> frame drawn {drawn - sent:.0f} ms")
         # no port: the kernel started no meshcat server, the page talks only to JupyterLab
-        assert {p for p, _ in find_server_processes()} <= servers_before
+        assert find_server_processes(lab.marker) == []
         hosts = b.eval("Array.from(new Set(performance.getEntriesByType('resource')"
                        ".map(e => new URL(e.name).host)))")
         assert set(hosts) <= {f"127.0.0.1:{lab.port}"}, hosts

@@ -111,7 +111,9 @@ class LabSession:
         nb.cells = [nbformat.v4.new_code_cell(c) for c in cells]
         nbformat.write(nb, nbdir / "live.ipynb")
         self.port, self.token = free_port(), secrets.token_hex(16)
-        env = dict(os.environ,
+        #: in the environment of the server and its kernels (find_server_processes(marker))
+        self.marker = f"LYNXLAB_TEST_MARKER=lab-{self.token}"
+        env = dict(os.environ, LYNXLAB_TEST_MARKER=f"lab-{self.token}",
                    JUPYTER_CONFIG_DIR=str(self.tmp / "config"),
                    JUPYTER_RUNTIME_DIR=str(self.tmp / "runtime"),
                    JUPYTER_DATA_DIR=str(self.tmp / "data"),

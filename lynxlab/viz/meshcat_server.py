@@ -36,11 +36,13 @@ def running_servers() -> list[LoopbackServer]:
     return [s for s in list(_LIVE) if s.alive]
 
 
-def find_server_processes() -> list[tuple[int, str]]:
+def find_server_processes(marker: str | None = None) -> list[tuple[int, str]]:
     """Every meshcat server process on this machine (ours or meshcat's own), from /proc.
 
-    ``(pid, command line)`` pairs; zombies are left out. For checks that a kernel or a
-    book build left no server behind. Linux only (empty elsewhere).
+    ``(pid, command line)`` pairs; zombies are left out. With ``marker``, only the
+    processes whose environment holds that string (give the kernel or the build a
+    unique environment variable: its children inherit it). For checks that a kernel or
+    a book build left no server behind. Linux only (empty elsewhere).
     """
     out = []
     proc = "/proc"
@@ -56,9 +58,17 @@ def find_server_processes() -> list[tuple[int, str]]:
                 state = f.read().rsplit(")", 1)[-1].split()[0]
         except OSError:
             continue
-        if state != "Z" and ("lynxlab.viz.meshcat_server" in cmd
-                             or "meshcat.servers.zmqserver" in cmd):
-            out.append((int(name), cmd))
+        if state == "Z" or not ("lynxlab.viz.meshcat_server" in cmd
+                                or "meshcat.servers.zmqserver" in cmd):
+            continue
+        if marker is not None:
+            try:
+                with open(f"{proc}/{name}/environ", "rb") as f:
+                    if marker.encode() not in f.read():
+                        continue
+            except OSError:
+                continue
+        out.append((int(name), cmd))
     return out
 
 
