@@ -43,3 +43,5 @@ parts:
     chapters:
       - file: book/errata
       - file: book/api
+        sections:
+          - glob: book/api/*

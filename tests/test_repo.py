@@ -111,8 +111,8 @@ def test_api_page_documents_every_public_module():
 
     import lynxlab
 
-    api = (ROOT / "book" / "api.md").read_text()
+    api = "".join(p.read_text() for p in (ROOT / "book" / "api").glob("*.md"))
     modules = [m.name for m in pkgutil.walk_packages(lynxlab.__path__, "lynxlab.")
                if not m.ispkg and not any(p.startswith("_") for p in m.name.split("."))]
     missing = [m for m in modules if f".. automodule:: {m}\n" not in api]
-    assert not missing, f"book/api.md does not document {missing}"
+    assert not missing, f"book/api/ has no page for {missing}"
