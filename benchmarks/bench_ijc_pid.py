@@ -110,6 +110,8 @@ def main():
     t_tun, _ = best_of(lambda: evaluate(state), 10)
     t_tun_load, _ = best_of(lambda: evaluate(state.__class__(**{**state.__dict__, "load": True,
                                                                 "feedforward": True})), 10)
+    t_tun_lim, _ = best_of(lambda: evaluate(state.__class__(**{**state.__dict__, "u_limit": 12.0})),
+                           3)
     t_met, _ = best_of(lambda: [step_metrics(res.t, res.theta[:, j], target[j])
                                 for j in range(5)], 10)
 
@@ -128,6 +130,7 @@ def main():
     print(f"{'metrics for 5 joints (step_metrics)':40s} {t_met * 1e3:10.1f}")
     print(f"tuner update (2 s, 1 joint; simulation + metrics + poles): {t_tun * 1e3:.1f} ms; "
           f"with load + feedforward (two runs): {t_tun_load * 1e3:.1f} ms  (goal < 30 ms)")
+    print(f"tuner update with a 12 V limit (engine path, saturation): {t_tun_lim * 1e3:.1f} ms")
     print(f"engine goal >= 100x: {'met' if t_nl / t_eng >= 100 else 'NOT met'} "
           f"({t_nl / t_eng:.0f}x); LTI fast path: {t_nl / t_lin:.0f}x")
 

@@ -287,9 +287,9 @@ class PID:
                 raise ValueError(
                     f"{name} has {a.size} entries but the controller was reset for n={n}")
         self.n = n
-        self._I = np.zeros(n)
-        self._f = np.zeros(n)
-        self._e_prev = np.zeros(n)
+        # state [I (n), f (n), e_prev (n), e (n)]: one buffer, so that the fast path
+        # of step() is a single matrix-vector product (see _fast_matrix)
+        self._v = np.zeros(4 * n)
         lim = self.u_limit
         self._lim = None if lim is None else np.broadcast_to(lim, (n,)).astype(float)
         self._Kp = np.broadcast_to(self.Kp, (n,)).astype(float)
@@ -297,29 +297,57 @@ class PID:
         self._Kd = np.broadcast_to(self.Kd, (n,)).astype(float)
         self._dt = None
 
+    @property
+    def integral(self) -> np.ndarray:
+        """The integrator state ``I`` (V), per joint (a copy)."""
+        return self._v[: self.n].copy()
+
+    def _fast_matrix(self, dt):
+        """``[I', f', e', u] = K [I, f, e_prev, e]`` for fixed gains and no limit.
+
+        The same equations as :meth:`step_gains` (module docstring), with
+        ``a = Tf/(Tf+dt)``, ``b = 1/(Tf+dt)``:  ``I' = I + Ki dt e``,
+        ``f' = a f + b (e - e_prev)``, ``e_prev' = e`` and
+        ``u = (Kp + Ki dt + Kd b) e + I + Kd a f - Kd b e_prev``.
+        """
+        n = self.n
+        a, b = self.Tf / (self.Tf + dt), 1.0 / (self.Tf + dt)
+        kp, ki, kd = self._Kp, self._Ki, self._Kd
+        K = np.zeros((4 * n, 4 * n))
+        idx = np.arange(n)
+        rows = {  # row block -> {column block: diagonal}
+            0: {0: np.ones(n), 3: ki * dt},
+            1: {1: np.full(n, a), 2: np.full(n, -b), 3: np.full(n, b)},
+            2: {3: np.ones(n)},
+            3: {0: np.ones(n), 1: kd * a, 2: -kd * b, 3: kp + ki * dt + kd * b},
+        }
+        for rb, cols in rows.items():
+            for cb, diag in cols.items():
+                K[rb * n + idx, cb * n + idx] = diag
+        return K
+
     def step(self, r, y, dt):
         """One sample: volts (n,) from reference ``r`` and measurement ``y`` (rad).
 
-        Same arithmetic as :meth:`step_gains` with the fixed gains; without an
-        output limit it takes a shorter path (per-``dt`` constants cached),
-        since the engine calls it once per sample.
+        Same equations as :meth:`step_gains` with the fixed gains.  Without an
+        output limit it is one matrix-vector product on the state (the matrix
+        is built once per ``dt``), since the engine calls it every sample.
         """
         if self._lim is not None or type(r) is not np.ndarray or type(y) is not np.ndarray:
             return self.step_gains(r, y, dt, self._Kp, self._Ki, self._Kd)
         if dt != self._dt:
             if not dt > 0 or not math.isfinite(dt):
                 raise ValueError(f"dt must be a finite number > 0 (seconds), got {dt!r}")
+            self._K = self._fast_matrix(dt)
             self._dt = dt
-            self._kidt = self._Ki * dt
-            self._ca = self.Tf / (self.Tf + dt)
-            self._cb = 1.0 / (self.Tf + dt)
-        e = r - y
-        if e.shape != self._I.shape:
+        n = self.n
+        v = self._v
+        if r.shape != (n,) or y.shape != (n,):
             return self.step_gains(r, y, dt, self._Kp, self._Ki, self._Kd)
-        self._f = self._ca * self._f + self._cb * (e - self._e_prev)
-        self._e_prev = e
-        self._I = self._I + self._kidt * e
-        return self._Kp * e + self._I + self._Kd * self._f
+        np.subtract(r, y, out=v[3 * n:])
+        w = self._K.dot(v)
+        v[: 3 * n] = w[: 3 * n]
+        return w[3 * n:]
 
     def step_gains(self, r, y, dt, Kp, Ki, Kd):
         """One sample with the gains given for this sample (scalars or (n,)).
@@ -330,27 +358,29 @@ class PID:
         """
         if not dt > 0 or not math.isfinite(dt):
             raise ValueError(f"dt must be a finite number > 0 (seconds), got {dt!r}")
+        n = self.n
+        v = self._v
         e = np.asarray(r, dtype=float) - np.asarray(y, dtype=float)
-        if e.shape != self._I.shape:
-            e = np.broadcast_to(e, self._I.shape)
+        if e.shape != (n,):
+            e = np.broadcast_to(e, (n,))
+        I_old, f_old, e_prev = v[:n], v[n:2 * n], v[2 * n:3 * n]
         Tf = self.Tf
-        self._f = (Tf * self._f + (e - self._e_prev)) / (Tf + dt)
-        self._e_prev = e
-        I_new = self._I + (Ki * dt) * e
-        u = Kp * e + I_new + Kd * self._f
+        f = (Tf * f_old + (e - e_prev)) / (Tf + dt)
+        I_new = I_old + (Ki * dt) * e
+        u = Kp * e + I_new + Kd * f
         lim = self._lim
-        if lim is None:
-            self._I = I_new
-            return u
-        u_sat = np.clip(u, -lim, lim)
-        if self.antiwindup == "clamp":
-            winding = (u != u_sat) & (np.sign(e) == np.sign(u))
-            self._I = np.where(winding, self._I, I_new)
-        elif self.antiwindup == "backcalc":
-            self._I = I_new + (dt / self._tracking_time()) * (u_sat - u)
-        else:
-            self._I = I_new
-        return u_sat
+        if lim is not None:
+            u_sat = np.clip(u, -lim, lim)
+            if self.antiwindup == "clamp":
+                winding = (u != u_sat) & (np.sign(e) == np.sign(u))
+                I_new = np.where(winding, I_old, I_new)
+            elif self.antiwindup == "backcalc":
+                I_new = I_new + (dt / self._tracking_time()) * (u_sat - u)
+            u = u_sat
+        v[:n] = I_new
+        v[n:2 * n] = f
+        v[2 * n:3 * n] = e
+        return u
 
     def _tracking_time(self) -> float:
         if self.Tt is not None:
