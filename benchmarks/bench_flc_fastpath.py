@@ -79,6 +79,7 @@ def main():
     x1 = np.array([37.0]), np.array([-12.0])
     x5 = np.array([120.0, 66.0, 100.0, 45.0, 15.0]), np.array([-20.0, 5.0, 30.0, -60.0, 0.0])
     t_fast_1 = per_call(lambda: fast.evaluate(*x1))
+    t_eval2 = per_call(lambda: fast.eval2(37.0, -12.0))
     t_fast_5 = per_call(lambda: fast.evaluate(*x5)) / 5
     t_fast_batch = per_call(lambda: fast.evaluate(E, D)) / E.size
     t_dense_1 = per_call(lambda: system.evaluate(*x1))
@@ -93,10 +94,12 @@ def main():
     print(f"  skfuzzy compute(), stock ControlSystemSimulation : {t_sk:.3e} s")
     print(f"  skfuzzy compute(), bridge (cache=False)          : {t_sk_bridge:.3e} s")
     print(f"  lynxlab dense MamdaniSystem (2001 samples), 1 pt  : {t_dense_1:.3e} s")
+    print(f"  lynxlab FastMamdani.eval2 (the FLC's per-sample) : {t_eval2:.3e} s")
     print(f"  lynxlab FastMamdani, one point per call          : {t_fast_1:.3e} s")
     print(f"  lynxlab FastMamdani, 5 joints per call (per joint): {t_fast_5:.3e} s")
     print(f"  lynxlab FastMamdani, 40401-point batch (per point): {t_fast_batch:.3e} s")
     print("speed-up over stock skfuzzy compute() (goal >= 1000x):")
+    print(f"  eval2, one point    : {t_sk / t_eval2:8.0f}x   (what FuzzyController.step uses)")
     print(f"  one point per call  : {t_sk / t_fast_1:8.0f}x")
     print(f"  5 joints per call   : {t_sk / t_fast_5:8.0f}x   (a simulation step of the arm)")
     print(f"  batch of the grid   : {t_sk / t_fast_batch:8.0f}x")

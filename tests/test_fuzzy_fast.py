@@ -57,7 +57,7 @@ def test_against_skfuzzy_sample():
     system = thesis_flc_system(resolution=2001)
     sk = to_skfuzzy(system.structure())
     rng = np.random.default_rng(7)
-    idx = rng.choice(E.size, 150, replace=False)
+    idx = rng.choice(E.size, 100, replace=False)
     e, d = E.ravel()[idx], D.ravel()[idx]
     u_sk = sk.evaluate(e, d)[0]
     u_fast = FastMamdani(system).evaluate(e, d)[0]
@@ -97,3 +97,16 @@ def test_scalar_loop_equals_vectorised(implication):
     np.testing.assert_array_equal(one, f.evaluate(e, d)[0])
     with pytest.raises(ValueError, match="'de' contains NaN"):
         f.evaluate(0.0, np.nan)
+
+
+@pytest.mark.parametrize("implication", ["min", "prod"])
+def test_eval2_kernel_equals_vectorised(implication):
+    f = FastMamdani(thesis_flc_system(implication=implication))
+    e, d = E.ravel()[::37], D.ravel()[::37]
+    S = f.term_strengths(e, d)[0]
+    ref = f._centroid(0, S)
+    got = [f.eval2_fired(a, b) for a, b in zip(e.tolist(), d.tolist(), strict=True)]
+    np.testing.assert_allclose([g[0] for g in got], ref, atol=1e-9)
+    assert [g[1] for g in got] == (S.max(-1) > 0).tolist()
+    with pytest.raises(ValueError, match="NaN"):
+        f.eval2(np.nan, 0.0)

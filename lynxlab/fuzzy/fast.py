@@ -19,6 +19,8 @@ simulation; the dense system stays the readable reference.
 
 from __future__ import annotations
 
+from bisect import bisect_right as _bisect_right
+
 import numpy as np
 
 from .inference import MamdaniSystem
@@ -104,6 +106,7 @@ class FastMamdani:
         self._prep_outputs()
         self._prep_cells()
         self._prep_scalar()
+        self._prep_kernel2()
 
     def _prep_cells(self):
         """Cell table for the common case: triangular partitions on every input,
@@ -304,16 +307,26 @@ class FastMamdani:
         of the arm) go through a plain-Python loop of the same formulas, which
         is faster than numpy's per-call overhead at that size.
         """
+        if self._k2 is not None and len(x) == 2:
+            a0, a1 = x
+            if isinstance(a0, float | int) and isinstance(a1, float | int):
+                return (np.float64(self.eval2(a0, a1)),)
         if self._scalar is not None:
             arrs = [np.asarray(xi, dtype=float) for xi in x]
             if len(arrs) == len(self.ins) and all(a.size <= self.SCALAR_MAX for a in arrs):
                 arrs = np.broadcast_arrays(*arrs)
                 if arrs[0].size <= self.SCALAR_MAX:
+                    if self._k2 is not None:
+                        shape = arrs[0].shape
+                        out = [self.eval2(p, q) for p, q in
+                               zip(arrs[0].ravel().tolist(), arrs[1].ravel().tolist(),
+                                   strict=True)]
+                        return (np.array(out, dtype=float).reshape(shape),)
                     return self._evaluate_scalar(arrs)
         return tuple(self._centroid(k, s) for k, s in enumerate(self.term_strengths(*x)))
 
     #: largest number of points evaluated by the plain-Python loop
-    SCALAR_MAX = 2
+    SCALAR_MAX = 8
 
     def _prep_scalar(self):
         self._scalar = None
@@ -328,6 +341,92 @@ class FastMamdani:
         corners = list(itertools.product((0, 1), repeat=len(ins)))
         self._scalar = (ins, outs, [T.tolist() for T in tables], corners, use_min,
                         self.system.implication == "min", self.system.clip_inputs)
+
+    def _prep_kernel2(self):
+        """Straight-line kernel for two inputs and one output (the thesis FLC's shape)."""
+        self._k2 = None
+        if self._scalar is None or len(self.ins) != 2 or len(self.outs) != 1:
+            return
+        ins, outs, tables, _, use_min, imp_min, clip = self._scalar
+        (p1, lo1, hi1, n1), (p2, lo2, hi2, n2) = ins
+        p0, h, nofire = outs[0]
+        T = tables[0]
+        self._k2 = (tuple(p1), lo1, hi1, n1, tuple(p2), lo2, hi2, n2, tuple(p0), tuple(h),
+                    nofire, tuple(tuple(r) for r in T), use_min, imp_min, clip, len(p0))
+
+    def eval2(self, e, de) -> float:
+        """Exact output for one point of a two-input, one-output system, as a float.
+
+        The same formulas as :meth:`evaluate` in plain Python, with no array
+        overhead: the per-sample path of the FLC. Raises ValueError on NaN.
+        """
+        return self.eval2_fired(e, de)[0]
+
+    def eval2_fired(self, e, de) -> tuple:
+        """``(output, some rule fired)`` for one point (see :meth:`eval2`)."""
+        (p1, lo1, hi1, n1, p2, lo2, hi2, n2, p0, h, nofire, T, use_min, imp_min, clip,
+         nint) = self._k2
+        bis = _bisect_right
+        e, de = float(e), float(de)
+        if e != e:
+            raise ValueError(f"input {n1!r} contains NaN")
+        if de != de:
+            raise ValueError(f"input {n2!r} contains NaN")
+        if clip:
+            e = lo1 if e < lo1 else (hi1 if e > hi1 else e)
+            de = lo2 if de < lo2 else (hi2 if de > hi2 else de)
+        elif e < lo1 or e > hi1 or de < lo2 or de > hi2:
+            raise ValueError("input outside its universe")
+        i = bis(p1, e) - 1
+        i = 0 if i < 0 else (len(p1) - 2 if i > len(p1) - 2 else i)
+        j = bis(p2, de) - 1
+        j = 0 if j < 0 else (len(p2) - 2 if j > len(p2) - 2 else j)
+        a, b = p1[i], p1[i + 1]
+        ea, eb = (b - e) / (b - a), (e - a) / (b - a)
+        a, b = p2[j], p2[j + 1]
+        da, db = (b - de) / (b - a), (de - a) / (b - a)
+        ea = 0.0 if ea < 0.0 else (1.0 if ea > 1.0 else ea)
+        eb = 0.0 if eb < 0.0 else (1.0 if eb > 1.0 else eb)
+        da = 0.0 if da < 0.0 else (1.0 if da > 1.0 else da)
+        db = 0.0 if db < 0.0 else (1.0 if db > 1.0 else db)
+        s = {}
+        r0, r1 = T[i], T[i + 1]
+        for t, w in ((r0[j], (ea if ea < da else da) if use_min else ea * da),
+                     (r0[j + 1], (ea if ea < db else db) if use_min else ea * db),
+                     (r1[j], (eb if eb < da else da) if use_min else eb * da),
+                     (r1[j + 1], (eb if eb < db else db) if use_min else eb * db)):
+            if t >= 0 and w > 0.0 and w > s.get(t, 0.0):
+                s[t] = w
+        if not s:
+            return nofire, False
+        A = M = 0.0
+        for k in set(s) | {t - 1 for t in s}:
+            if k < 0 or k >= nint:
+                continue
+            a = s.get(k, 0.0)
+            b = s.get(k + 1, 0.0)
+            if imp_min:
+                m = a if a < b else b
+                m = m if m < 0.5 else 0.5
+                vs = a if m == a else (1.0 - b if m == b else 0.5)
+                q = 1.0 - a
+                q = vs if vs < q else q
+                vs2, q2 = vs * vs, q * q
+                I = a * q + (vs - q) - 0.5 * (vs2 - q2)
+                J = 0.5 * a * q2 + 0.5 * (vs2 - q2) - (vs2 * vs - q2 * q) / 3.0
+                r = vs if vs > b else b
+                r2 = r * r
+                I += 0.5 * (r2 - vs2) + b * (1.0 - r)
+                J += (r2 * r - vs2 * vs) / 3.0 + 0.5 * b * (1.0 - r2)
+            else:
+                vs = a / (a + b)
+                vs2 = vs * vs
+                I = a * (vs - 0.5 * vs2) + 0.5 * b * (1.0 - vs2)
+                J = a * (0.5 * vs2 - vs2 * vs / 3.0) + b * (1.0 - vs2 * vs) / 3.0
+            hk = h[k]
+            A += hk * I
+            M += hk * (p0[k] * I + hk * J)
+        return (M / A, True) if A > 0.0 else (nofire, False)
 
     def _evaluate_scalar(self, arrs):
         import bisect

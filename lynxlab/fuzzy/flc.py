@@ -175,6 +175,12 @@ class FuzzyController:
 
     def fuzzy_output(self, E, DE):
         """Crisp ``U`` and "some rule fired" for scaled inputs ``E``, ``DE``."""
+        if self.fast and getattr(self._engine, "_k2", None) is not None and np.size(E) <= 8:
+            E, DE = np.broadcast_arrays(np.asarray(E, float), np.asarray(DE, float))
+            res = [self._engine.eval2_fired(a, b)
+                   for a, b in zip(E.ravel().tolist(), DE.ravel().tolist(), strict=True)]
+            U = np.array([r[0] for r in res]).reshape(E.shape)
+            return U, np.array([r[1] for r in res]).reshape(E.shape)
         S = self._engine.term_strengths(E, DE)[0]
         fired = S.max(-1) > 0
         if self.fast:
