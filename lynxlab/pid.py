@@ -329,11 +329,13 @@ class PID:
     def step(self, r, y, dt):
         """One sample: volts (n,) from reference ``r`` and measurement ``y`` (rad).
 
-        Same equations as :meth:`step_gains` with the fixed gains.  Without an
-        output limit it is one matrix-vector product on the state (the matrix
-        is built once per ``dt``), since the engine calls it every sample.
+        Same equations as :meth:`step_gains` with the fixed gains, computed as
+        one matrix-vector product on the state (the matrix is built once per
+        ``dt``), since the engine calls it every sample; the clamp anti-windup
+        is applied after it, back-calculation takes the general path.
         """
-        if self._lim is not None or type(r) is not np.ndarray or type(y) is not np.ndarray:
+        if (self.antiwindup == "backcalc" and self._lim is not None) or \
+                type(r) is not np.ndarray or type(y) is not np.ndarray:
             return self.step_gains(r, y, dt, self._Kp, self._Ki, self._Kd)
         if dt != self._dt:
             if not dt > 0 or not math.isfinite(dt):
@@ -346,8 +348,18 @@ class PID:
             return self.step_gains(r, y, dt, self._Kp, self._Ki, self._Kd)
         np.subtract(r, y, out=v[3 * n:])
         w = self._K.dot(v)
+        u = w[3 * n:]
+        lim = self._lim
+        if lim is not None and (np.abs(u) > lim).any():
+            u_sat = np.clip(u, -lim, lim)
+            if self.antiwindup == "clamp":  # conditional integration, as in step_gains
+                e = v[3 * n:]
+                winding = (u != u_sat) & (np.sign(e) == np.sign(u))
+                w[:n] = np.where(winding, v[:n], w[:n])
+            v[: 3 * n] = w[: 3 * n]
+            return u_sat
         v[: 3 * n] = w[: 3 * n]
-        return w[3 * n:]
+        return u
 
     def step_gains(self, r, y, dt, Kp, Ki, Kd):
         """One sample with the gains given for this sample (scalars or (n,)).

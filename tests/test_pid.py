@@ -168,3 +168,19 @@ def test_unstable_gains_return_and_say_so():
     res = simulate(THESIS_MOTOR, PID(500.0, 0.0, 0.0), [1.0], t_end=3.0)
     assert not res.stable and "diverged" in res.reason
     assert not LinearPIDLoop(THESIS_MOTOR, 500.0).is_stable()
+
+
+@pytest.mark.parametrize("aw", ["clamp", "none", "backcalc"])
+def test_fast_step_equals_general_step_gains(aw):
+    class General(PID):
+        def step(self, r, y, dt):
+            return self.step_gains(r, y, dt, self._Kp, self._Ki, self._Kd)
+
+    kp = np.array([13.0, 6.0, 20.0])
+    kw = dict(Tf=2e-3, u_limit=np.array([5.0, 3.0, 50.0]), antiwindup=aw)
+    a = simulate(THESIS_MOTOR, PID(kp, 30.0, 0.15, **kw), [2.0, 1.0, 0.5], t_end=1.0,
+                 loads=[LoadStep(0.5, -0.05)])
+    b = simulate(THESIS_MOTOR, General(kp, 30.0, 0.15, **kw), [2.0, 1.0, 0.5], t_end=1.0,
+                 loads=[LoadStep(0.5, -0.05)])
+    assert np.allclose(a.theta, b.theta, atol=1e-10, rtol=0)
+    assert np.allclose(a.u, b.u, atol=1e-8, rtol=0)
