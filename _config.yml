@@ -57,6 +57,8 @@ sphinx:
   extra_extensions:
     - sphinx.ext.autodoc
     - sphinx.ext.napoleon
+    # ships meshcat's viewer JS once into _static and makes the 3D cells embed offline scenes
+    - lynxlab.viz.sphinx_meshcat
   config:
     autodoc_member_order: bysource
     autodoc_typehints: description
