@@ -326,7 +326,14 @@ def test_mode_choice_and_overrides(monkeypatch):
     for k in arm3d._REMOTE_HINTS:
         monkeypatch.delenv(k, raising=False)
     monkeypatch.setattr(arm3d, "_in_kernel", lambda: True)
+    monkeypatch.setattr(arm3d, "_parent_cmdline", lambda: "/usr/bin/python jupyter-lab")
     assert auto_mode() == "server"  # local kernel: loopback server
+    monkeypatch.setattr(arm3d, "_parent_cmdline",
+                        lambda: "/x/.venv/bin/python /x/.venv/bin/jupyter-book build .")
+    assert auto_mode() == "static"  # a book build without the extension: still static
+    monkeypatch.setattr(arm3d, "_parent_cmdline", lambda: "python -m jupyter nbconvert")
+    assert auto_mode() == "static"
+    monkeypatch.setattr(arm3d, "_parent_cmdline", lambda: "/usr/bin/python jupyter-lab")
     monkeypatch.setenv("BINDER_REQUEST", "v2/gh/x/y/main")
     assert auto_mode() == "widget"  # no port reachable: widget comm
     monkeypatch.delenv("BINDER_REQUEST")
@@ -568,6 +575,18 @@ def test_executing_a_notebook_the_way_the_book_does_leaves_no_server(tmp_path):
                 os.environ[k] = v
     outs = nb.cells[0].outputs
     assert outs[0]["text"].strip() == "static"
+    # without the extension's variable, the executor is recognised from the kernel's parent
+    nb2 = nbformat.v4.new_notebook()
+    nb2.cells = [nbformat.v4.new_code_cell(
+        "from lynxlab.viz import arm3d; print(arm3d.auto_mode())")]
+    saved = os.environ.pop("LYNXLAB_3D_MODE", None)
+    try:
+        nbclient.NotebookClient(nb2, timeout=120, kernel_name="python3").execute()
+    finally:
+        if saved is not None:
+            os.environ["LYNXLAB_3D_MODE"] = saved
+    if sys.platform.startswith("linux"):
+        assert nb2.cells[0].outputs[0]["text"].strip() == "static"
     html = outs[1]["data"]["text/html"]
     assert "lynxlab-meshcat-cmds" in html and "You can open the visualizer" not in html
     assert find_server_processes(marker) == []

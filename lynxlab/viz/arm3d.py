@@ -12,7 +12,9 @@ Display modes (the scene and its command buffers are the same in all three):
     An offline embed: the page carries the scene's command buffers, meshcat's viewer
     script is a static asset of the book (:mod:`lynxlab.viz.sphinx_meshcat`).
     Animations play in the page. Chosen when the book is built (the Sphinx extension
-    sets ``LYNXLAB_3D_MODE=static`` for the kernels it starts).
+    sets ``LYNXLAB_3D_MODE=static`` for the kernels it starts) and, as a fallback, in
+    a kernel started by a notebook executor (jupyter-book, nbconvert, nbclient,
+    papermill, nbmake/pytest: read from the parent process on Linux).
 ``"widget"``
     Live with no port at all: a Jupyter widget (:mod:`lynxlab.viz.meshcat_widget`)
     feeds meshcat's viewer over the kernel's comm. Chosen in Binder, JupyterHub,
@@ -74,6 +76,29 @@ def _in_kernel() -> bool:
     return shell is not None and getattr(shell, "kernel", None) is not None
 
 
+#: programs that execute notebooks with no browser attached (a book build, a check run)
+_HEADLESS_EXECUTORS = ("jupyter-book", "jupyter_book", "sphinx-build", "sphinx_build",
+                       "nbconvert", "nbclient", "papermill", "nbmake", "pytest")
+
+
+def _parent_cmdline() -> str:
+    try:
+        with open(f"/proc/{os.getppid()}/cmdline", "rb") as f:
+            return f.read().replace(b"\0", b" ").decode("utf-8", "replace")
+    except OSError:
+        return ""
+
+
+def _headless_executor() -> bool:
+    """True when this kernel was started by a notebook executor (Linux: parent's cmdline).
+
+    A fallback for a book build without :mod:`lynxlab.viz.sphinx_meshcat` and for
+    ``jupyter nbconvert --execute`` / nbmake checks: static output, no server.
+    """
+    cmd = _parent_cmdline()
+    return any(word in cmd for word in _HEADLESS_EXECUTORS)
+
+
 def auto_mode() -> str:
     """The display mode chosen automatically (see the module docstring)."""
     env = os.environ.get(ENV_MODE, "").strip()
@@ -81,6 +106,8 @@ def auto_mode() -> str:
         return _check_mode(env)
     if _default_mode is not None:
         return _default_mode
+    if _in_kernel() and _headless_executor():
+        return "static"
     if _in_kernel():
         if "google.colab" in sys.modules or any(os.environ.get(k) for k in _REMOTE_HINTS):
             return "widget"
