@@ -246,3 +246,21 @@ def test_table_small_python_path_equals_vectorised_path(sup):
     np.testing.assert_allclose(small, big, rtol=0, atol=1e-13)
     with pytest.raises(SupervisorError, match="NaN"):
         tab.evaluate(np.array([0.0, np.nan]), np.zeros(2))
+
+
+def test_skfuzzy_driven_loop_matches_table_loop_for_a_few_samples():
+    """The same supervisor through skfuzzy.control, per sample, inside the closed loop."""
+    from lynxlab.motor import MOTOR5
+    from lynxlab.simulate import simulate
+
+    sup = _SUPS[0]
+    ranges = gain_ranges_around(6.0, 170.0, 0.05)
+    ev = sup.skfuzzy_evaluator(resolution=101)
+    a = simulate(MOTOR5, FuzzySupervisoryPID(ranges["Kp"], ranges["Ki"], ranges["Kd"],
+                                             supervisor=sup, evaluator=ev), [1.0], t_end=0.004)
+    b = simulate(MOTOR5, FuzzySupervisoryPID(ranges["Kp"], ranges["Ki"], ranges["Kd"],
+                                             supervisor=sup), [1.0], t_end=0.004)
+    for name in OUTPUTS:
+        span = float(ranges[name].Kmax - ranges[name].Kmin)
+        np.testing.assert_allclose(a.extra[name], b.extra[name], atol=1e-2 * span)
+    np.testing.assert_allclose(a.theta, b.theta, atol=5e-4)  # rad, from the 1 % gain gaps
