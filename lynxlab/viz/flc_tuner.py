@@ -150,4 +150,5 @@ def flc_tuner(settings: TunerSettings = TunerSettings()):
     redraw()
     box = w.VBox([w.HBox([w.VBox(list(ctrls.values())[:4]), w.VBox(list(ctrls.values())[4:])]),
                   out])
+    box.figure, box.controls = fig, ctrls  # for scripting and tests
     return box
