@@ -93,3 +93,15 @@ def to_two_outputs():
     return MamdaniSystem(s.inputs, s.outputs + (s.outputs[0].__class__("u2", -1, 1, (
         s.outputs[0].terms[0].__class__("A", "trimf", (-1, 0, 1)),), check_coverage=False),),
         [Rule(r.antecedent, r.consequent + ("A",)) for r in s.rules])
+
+
+def test_runs_in_run_ijc_and_matches_the_vectorised_path():
+    from lynxlab.ijc import run_ijc
+
+    res = run_ijc(thesis_flc(), t_end=0.3)
+    assert res.stable and np.isfinite(res.u).all() and res.extra["U"].shape == res.u.shape
+    # the per-sample kernel and the array path give the same run
+    slow = thesis_flc()
+    slow._engine._k2 = None
+    res2 = run_ijc(slow, t_end=0.3)
+    np.testing.assert_allclose(res.theta, res2.theta, atol=1e-9)
