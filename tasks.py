@@ -60,6 +60,11 @@ def ensure_env() -> dict:
     env["VIRTUAL_ENV"] = str(VENV)
     env["JUPYTER_PATH"] = str(VENV / "share" / "jupyter")
     env["PYTHONHASHSEED"] = "0"
+    # The simulations multiply tiny matrices once per sample: a multi-threaded BLAS only
+    # adds overhead there (measured 25x slower on 2 cores), and the book build already
+    # runs two notebooks at once.
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        env.setdefault(var, "1")
     env.setdefault("MPLBACKEND", "Agg")
     env.pop("PYTHONPATH", None)
     return env
