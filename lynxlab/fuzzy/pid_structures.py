@@ -146,7 +146,7 @@ def fig_4_16(r_deg: float | None = None, t_end: float = 3.0, dt: float = 1e-3,
              motor=None, loads=()) -> dict:
     """Fig. 4.16: fuzzy PD against fuzzy PI for a step of ``r`` on the Chapter 2 motor.
 
-    ``r`` is :data:`lynxlab.thesis.FIG_4_16` ``["r"]`` = 60, read as degrees
+    ``r`` is ``lynxlab.thesis.FIG_4_16["r"]`` = 60, read as degrees
     (the thesis gives no unit; the FLC's error universe is in degrees). Both
     controllers use the Table C.2 rule base with the same input scaling; the
     fuzzy PI integrates its output with ``k_ui`` (V per unit-second).
