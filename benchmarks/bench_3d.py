@@ -43,10 +43,7 @@ def widget_latency() -> list[float]:
     out = []
     with LabSession(cells) as lab:
         b = lab.browser
-        lab.run_next_cell()
-        b.wait_for("(()=>{const x=document.querySelector('.lynxlab-meshcat-live');"
-                   "return x && x.getAttribute('data-lynxlab-rendered-at')})()", timeout=90)
-        lab.wait_idle()
+        lab.run_first_render()
         for k in range(1, N + 1):
             lab.run_next_cell()
             b.wait_for("document.querySelector('.lynxlab-meshcat-live')"

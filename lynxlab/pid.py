@@ -94,6 +94,12 @@ def _scalar(name: str, value, *, nonneg: bool = False, positive: bool = False) -
 # --------------------------------------------------------------------------
 # The three forms (eqs. 3.4-3.6)
 # --------------------------------------------------------------------------
+def _validate_gains(form) -> None:
+    """Check and store ``Kp``, ``Ki``, ``Kd`` of a frozen form as finite floats."""
+    for name in ("Kp", "Ki", "Kd"):
+        object.__setattr__(form, name, _scalar(name, getattr(form, name)))
+
+
 @dataclass(frozen=True)
 class ParallelPID:
     """Parallel form ``Kp + Ki/s + Kd s`` (thesis eq. 3.4)."""
@@ -103,8 +109,7 @@ class ParallelPID:
     Kd: float = 0.0
 
     def __post_init__(self):
-        for n in ("Kp", "Ki", "Kd"):
-            object.__setattr__(self, n, _scalar(n, getattr(self, n)))
+        _validate_gains(self)
 
     def tf(self, Tf: float = 0.0):
         """Continuous TF (see :func:`pid_tf`)."""
@@ -152,8 +157,7 @@ class SeriesPID:
     Kd: float = 0.0
 
     def __post_init__(self):
-        for n in ("Kp", "Ki", "Kd"):
-            object.__setattr__(self, n, _scalar(n, getattr(self, n)))
+        _validate_gains(self)
 
     def to_parallel(self) -> ParallelPID:
         return series_to_parallel(self)

@@ -112,10 +112,7 @@ def test_live_widget_in_jupyterlab_follows_set_pose():
     ]
     with LabSession(cells) as lab:
         b = lab.browser
-        lab.run_next_cell()
-        b.wait_for("(()=>{const x=document.querySelector('.lynxlab-meshcat-live');"
-                   "return x && x.getAttribute('data-lynxlab-rendered-at')})()", timeout=90)
-        lab.wait_idle()
+        lab.run_first_render()
         b.pump(0.5)
         clip = b.eval("(()=>{const r=document.querySelector('.lynxlab-meshcat-live')"
                       ".getBoundingClientRect();return {x:r.left,y:r.top,width:r.width,"

@@ -189,12 +189,16 @@ class FuzzyController:
             U = self.system.evaluate(E, DE)[0]
         return U, fired
 
-    def step(self, r, y, dt):
-        """One sample: reference ``r`` and angle ``y`` in rad (n,), ``dt`` in s -> volts (n,)."""
+    def _infer(self, r, y, dt):
+        """Shared front end of a sample: scaled inputs, crisp ``U``, "fired"; records telemetry.
+
+        Validates ``r``, ``y`` (no NaN) and ``dt`` (> 0); ``de`` is the backward difference
+        of the error (zero on the first sample after :meth:`reset`).
+        """
         r = np.asarray(r, dtype=float)
         y = np.asarray(y, dtype=float)
         if np.isnan(r).any() or np.isnan(y).any():
-            raise ValueError("FuzzyController.step: r or y contains NaN")
+            raise ValueError(f"{type(self).__name__}.step: r or y contains NaN")
         dt = float(dt)
         if not dt > 0:
             raise ValueError(f"dt must be > 0, got {dt}")
@@ -203,14 +207,19 @@ class FuzzyController:
         self._e_prev = e.copy()
         E, DE = self.k_e * e, self.k_de * de
         U, fired = self.fuzzy_output(E, DE)
+        t = self._tele
+        t["E"], t["dE"], t["U"], t["fired"] = E, DE, U, fired.astype(float)
+        return U, fired, dt
+
+    def step(self, r, y, dt):
+        """One sample: reference ``r`` and angle ``y`` in rad (n,), ``dt`` in s -> volts (n,)."""
+        U, fired, _ = self._infer(r, y, dt)
         u = self.k_u * U
         if self.no_fire == "hold":
             u = np.where(fired, u, self._u_prev)
         if self.u_limit is not None:
             u = np.clip(u, -self.u_limit, self.u_limit)
         self._u_prev = u
-        t = self._tele
-        t["E"], t["dE"], t["U"], t["fired"] = E, DE, U, fired.astype(float)
         return u
 
     def telemetry(self) -> dict:

@@ -66,23 +66,11 @@ class FuzzyPI(FuzzyController):
         self._integral = np.zeros(self.n)
 
     def step(self, r, y, dt):
-        r = np.asarray(r, dtype=float)
-        y = np.asarray(y, dtype=float)
-        if np.isnan(r).any() or np.isnan(y).any():
-            raise ValueError("FuzzyPI.step: r or y contains NaN")
-        dt = float(dt)
-        if not dt > 0:
-            raise ValueError(f"dt must be > 0, got {dt}")
-        e = np.broadcast_to(r - y, (self.n,))
-        de = np.zeros(self.n) if self._e_prev is None else (e - self._e_prev) / dt
-        self._e_prev = e.copy()
-        E, DE = self.k_e * e, self.k_de * de
-        U, fired = self.fuzzy_output(E, DE)
+        """One sample: the fuzzy output integrated, volts (n,)."""
+        U, _, dt = self._infer(r, y, dt)
         self._integral = self._integral + self.k_u * U * dt
         if self.u_limit is not None:
             self._integral = np.clip(self._integral, -self.u_limit, self.u_limit)
-        t = self._tele
-        t["E"], t["dE"], t["U"], t["fired"] = E, DE, U, fired.astype(float)
         return self._integral.copy()
 
 

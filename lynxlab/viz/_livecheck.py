@@ -164,6 +164,14 @@ class LabSession:
             "(()=>{const w=jupyterapp.shell.currentWidget;"
             "return w.sessionContext.session.kernel.status === 'idle'})()", timeout=timeout)
 
+    def run_first_render(self, timeout: float = 90.0):
+        """Run the active cell (the one that shows the arm) and wait for its first frame."""
+        self.run_next_cell()
+        self.browser.wait_for("(()=>{const x=document.querySelector('.lynxlab-meshcat-live');"
+                              "return x && x.getAttribute('data-lynxlab-rendered-at')})()",
+                              timeout=timeout)
+        self.wait_idle()
+
     def kernel_id(self) -> str:
         return self.browser.eval("jupyterapp.shell.currentWidget.sessionContext.session"
                                  ".kernel.id")
