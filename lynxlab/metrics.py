@@ -1,7 +1,7 @@
 """Step-response figures (thesis section 3.2.2) and thesis-vs-ours tables.
 
-What this module holds
-----------------------
+**What this module holds.**
+
 * :func:`step_metrics` -> :class:`StepMetrics`: percent overshoot, 10-90 % rise time,
   2 % settling time, steady-state error, peak and peak time of one step response,
   computed by ``control.step_info`` with the final value set to the *reference*.

@@ -1,7 +1,7 @@
 """Armature-controlled DC motor models of the joints (thesis section 2.3, Appendix A.4-A.5).
 
-What this module holds
-----------------------
+**What this module holds.**
+
 * :class:`DCMotor` -- the parameters of one motor (thesis Table 2.2 symbols) and its
   transfer functions and state-space model.
 * :data:`THESIS_MOTOR` -- Table 2.2, gear ratio ``gr = 1`` (see below).

@@ -1,7 +1,7 @@
 """The thesis's fuzzy logic controller (Sec. 4.3, Figs. 4.8-4.9, Table C.2).
 
-What this module holds
-----------------------
+**What this module holds.**
+
 * :func:`rule_table` -- Table C.2 as data (``(e term, de term) -> u term``),
   or the same table at 5 terms (its NB/NS/ZE/PS/PB cells).
 * :func:`thesis_flc_system` -- the Mamdani system: inputs ``e`` in
@@ -14,8 +14,8 @@ What this module holds
   ``k_e``, ``k_de``, ``k_u`` of Sec. 4.3; :func:`thesis_flc` builds it with the
   exact fast path (:class:`lynxlab.fuzzy.fast.FastMamdani`).
 
-Units and signals
------------------
+**Units and signals.**
+
 The controller sees the joint error ``e = r - y`` in rad and its rate
 ``de/dt`` in rad/s (backward difference over one sample; zero on the first
 sample after ``reset``, so a step in ``r`` gives no derivative kick). The
@@ -28,8 +28,8 @@ unit by default (``U = 160`` is 40 V), which is what the FLC drives. These
 defaults are our choices (the thesis prints no scaling factors); the book
 shows how they were chosen and what changing them does.
 
-Policies
---------
+**Policies.**
+
 * Table C.2 fills 36 of the 49 ``(e, de)`` cells (Chapter 7 says 30 rules:
   :data:`lynxlab.thesis.CH7_FLC_RULE_COUNT`). With evenly spread triangles
   there are regions where no rule fires, e.g. ``e`` PB only and ``de`` PS
