@@ -116,3 +116,12 @@ def test_api_page_documents_every_public_module():
                if not m.ispkg and not any(p.startswith("_") for p in m.name.split("."))]
     missing = [m for m in modules if f".. automodule:: {m}\n" not in api]
     assert not missing, f"book/api/ has no page for {missing}"
+
+
+def test_ruff_is_clean():
+    ruff = Path(sys.executable).with_name("ruff")
+    if not ruff.exists():
+        pytest.skip("ruff is not installed in this environment")
+    out = subprocess.run([str(ruff), "check", str(ROOT), "--output-format", "concise"],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout[-4000:]
