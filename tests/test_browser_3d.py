@@ -8,11 +8,13 @@
   asserted: speed belongs in benchmarks/);
 - live, loopback meshcat server: the same through the server's own page.
 
-Chromium comes from ``.ci/install_browser.sh``; without it these tests skip.
+Chromium comes from ``.ci/install_browser.sh``; without it these tests skip on a
+developer's machine, but fail in CI (``CI`` set), where the install must have worked.
 """
 
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -20,6 +22,8 @@ import pytest
 
 from lynxlab.viz._cdp import chromium_path
 
+if os.environ.get("CI") and chromium_path() is None:
+    raise RuntimeError("CI: headless Chromium is missing (.ci/install_browser.sh failed)")
 pytestmark = [
     pytest.mark.browser,
     pytest.mark.skipif(chromium_path() is None, reason="chromium missing: .ci/install_browser.sh"),
