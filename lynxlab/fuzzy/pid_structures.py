@@ -138,7 +138,7 @@ def fig_4_16(r_deg: float | None = None, t_end: float = 3.0, dt: float = 1e-3,
     (the thesis gives no unit; the FLC's error universe is in degrees). Both
     controllers use the Table C.2 rule base with the same input scaling; the
     fuzzy PI integrates its output with ``k_ui`` (V per unit-second).
-    ``loads`` (``LoadStep``s) lets you add a load torque, under which a PD-type
+    ``loads`` (``LoadStep`` objects) lets you add a load torque, under which a PD-type
     controller keeps a steady-state error and a PI-type one does not.
 
     Returns ``{"t", "r", "fpd": SimResult, "fpi": SimResult, "metrics": {...}}``
