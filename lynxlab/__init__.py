@@ -47,7 +47,7 @@ _export("lynxlab.supervisory", "FuzzySupervisor", "FuzzySupervisoryPID")
 _MODULES = (
     "thesis", "kinematics", "symbolic", "motor", "simulate", "metrics", "pid", "tuning",
     "feedforward", "ijc", "fuzzy", "supervisory", "lynx6", "trajectory", "takagi_sugeno",
-    "robustness", "tables", "viz",
+    "robustness", "sliding_mode", "tables", "viz",
 )
 
 __all__ = sorted(_API) + list(_MODULES)
