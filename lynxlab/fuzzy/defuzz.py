@@ -54,12 +54,17 @@ def _fill(value, empty, ok, name):
     return np.where(ok, value, empty)
 
 
+def _single_point(x, mfx, empty, name):
+    """An area method on a one-point universe: that point wherever the set is non-empty."""
+    ok = mfx[..., 0] > 0
+    return _fill(np.broadcast_to(x[0], ok.shape) * 1.0, empty, ok, name)
+
+
 def centroid(x, mfx, empty=None):
     """Centre of area, eq. (C.1) / (4.24): ``int mu x dx / int mu dx``."""
     x, mfx = _prep(x, mfx)
     if x.size == 1:
-        ok = mfx[..., 0] > 0
-        return _fill(np.broadcast_to(x[0], ok.shape) * 1.0, empty, ok, "centroid")
+        return _single_point(x, mfx, empty, "centroid")
     area, moment = segment_moments(x, mfx)
     A = area.sum(-1)
     ok = A > 0
@@ -71,8 +76,7 @@ def bisector(x, mfx, empty=None):
     """Bisector of area: the ``x`` splitting the area under the set in two halves."""
     x, mfx = _prep(x, mfx)
     if x.size == 1:
-        ok = mfx[..., 0] > 0
-        return _fill(np.broadcast_to(x[0], ok.shape) * 1.0, empty, ok, "bisector")
+        return _single_point(x, mfx, empty, "bisector")
     area, _ = segment_moments(x, mfx)
     cum = np.cumsum(area, axis=-1)
     A = cum[..., -1]

@@ -49,15 +49,7 @@ def trimf(x, a, b, c):
     a, b, c = float(a), float(b), float(c)
     if not a <= b <= c:
         raise ValueError(f"trimf needs a <= b <= c, got ({a}, {b}, {c})")
-    x = _asfloat(x)
-    y = np.zeros_like(x)
-    if b > a:
-        m = (x > a) & (x < b)
-        y = np.where(m, (x - a) / (b - a), y)
-    if c > b:
-        m = (x > b) & (x < c)
-        y = np.where(m, (c - x) / (c - b), y)
-    return np.where(x == b, 1.0, y)
+    return trapmf(x, a, b, b, c)  # a triangle is a trapezoid with a one-point top
 
 
 def trapmf(x, a, b, c, d):
