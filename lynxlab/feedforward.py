@@ -38,21 +38,9 @@ import math
 
 import numpy as np
 
-from .motor import DCMotor
+from .motor import DCMotor, motor_sequence
 
 __all__ = ["gcd_tf", "ideal_feedforward_tf", "LoadFeedforward", "ThesisFeedforward"]
-
-
-def _motors(motors) -> list[DCMotor]:
-    if isinstance(motors, DCMotor):
-        return [motors]
-    seq = list(motors)
-    if not seq:
-        raise ValueError("motors must not be empty")
-    for i, m in enumerate(seq):
-        if not isinstance(m, DCMotor):
-            raise TypeError(f"motors[{i}] must be a DCMotor, got {type(m).__name__}")
-    return seq
 
 
 def gcd_tf(motor: DCMotor, Kp: float, Ki: float, Kd: float):
@@ -98,7 +86,7 @@ class LoadFeedforward:
     """
 
     def __init__(self, motors, *, Tf: float = 0.0, gain: float = 1.0):
-        self.motors = _motors(motors)
+        self.motors = motor_sequence(motors)
         Tf = float(Tf)
         if not math.isfinite(Tf) or Tf < 0:
             raise ValueError(f"Tf must be a finite number >= 0 (seconds), got {Tf!r}")
@@ -153,7 +141,7 @@ class ThesisFeedforward:
     def __init__(self, motors, Kp, Ki, Kd, *, Tf: float | None = None):
         from .pid import DEFAULT_TF, PID
 
-        self.motors = _motors(motors)
+        self.motors = motor_sequence(motors)
         self.Kp, self.Ki, self.Kd = (np.atleast_1d(np.asarray(g, float)) for g in (Kp, Ki, Kd))
         for name in ("Kp", "Ki", "Kd"):
             a = getattr(self, name)

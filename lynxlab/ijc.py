@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import thesis
-from .motor import LYNX6_MOTORS, DCMotor
+from .motor import LYNX6_MOTORS, DCMotor, motor_sequence
 
 __all__ = ["IJCGains", "thesis_pid_gains", "thesis_pid", "run_ijc", "ijc_metrics",
            "load_deviation_deg", "JOINT_NAMES"]
@@ -85,12 +85,7 @@ def thesis_pid_gains(motors=LYNX6_MOTORS, *, os_pct: float | None = None,
         0.1 from :data:`lynxlab.thesis.APPENDIX_B`; speed-up 1.5, inferred from
         Table B.1).
     """
-    if isinstance(motors, DCMotor):
-        motors = (motors,)
-    motors = tuple(motors)
-    for i, m in enumerate(motors):
-        if not isinstance(m, DCMotor):
-            raise TypeError(f"motors[{i}] must be a DCMotor, got {type(m).__name__}")
+    motors = tuple(motor_sequence(motors))
     os_pct = thesis.APPENDIX_B["spec_overshoot_pct"] if os_pct is None else float(os_pct)
     pi_zero = -thesis.APPENDIX_B["pi_zero"] if pi_zero is None else float(pi_zero)
     designs = _design_cached(motors, os_pct, float(speedup), pi_zero)

@@ -52,6 +52,7 @@ __all__ = [
     "LYNX6_MOTORS",
     "LYNX6_MOTOR_NOTES",
     "motor_from_tf",
+    "motor_sequence",
 ]
 
 
@@ -245,6 +246,29 @@ def motor_from_tf(num0: float, den: tuple[float, float, float], *, Kt: float, Ra
     Jm = a2 / La
     Bm = -r_slow * Jm
     return DCMotor(Jm=Jm, Bm=max(Bm, 0.0), Kb=Kt, Kt=Kt, Ra=Ra, La=La, gr=gr)
+
+
+
+def motor_sequence(motors, name: str = "motors") -> list[DCMotor]:
+    """``motors`` as a non-empty list of DCMotor (one motor becomes a list of one).
+
+    Raises TypeError naming ``name`` (and the index) for anything that is not a
+    DCMotor or a sequence of them, ValueError for an empty sequence.
+    """
+    if isinstance(motors, DCMotor):
+        return [motors]
+    try:
+        seq = list(motors)
+    except TypeError:
+        raise TypeError(
+            f"{name} must be a DCMotor or a sequence of DCMotor, got {motors!r}"
+        ) from None
+    if not seq:
+        raise ValueError(f"{name} must not be empty")
+    for i, m in enumerate(seq):
+        if not isinstance(m, DCMotor):
+            raise TypeError(f"{name}[{i}] must be a DCMotor, got {type(m).__name__}")
+    return seq
 
 
 #: Table 2.2 with ``gr = 1`` (what eq. 3.13's numbers imply).

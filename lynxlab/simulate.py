@@ -35,7 +35,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .motor import DCMotor
+from .checks import store_real_fields
+from .motor import DCMotor, motor_sequence
 
 __all__ = [
     "simulate", "SimResult", "LoadStep", "OpenLoop", "discretize", "DIVERGENCE_LIMIT_RAD",
@@ -66,13 +67,7 @@ class LoadStep:
     joint: int | None = None
 
     def __post_init__(self):
-        for name in ("time", "torque"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
-                raise TypeError(f"LoadStep.{name} must be a real number, got {v!r}")
-            if not math.isfinite(float(v)):
-                raise ValueError(f"LoadStep.{name} must be finite, got {v!r}")
-            object.__setattr__(self, name, float(v))
+        store_real_fields(self, ("time", "torque"), prefix="LoadStep.")
         if self.time < 0:
             raise ValueError(f"LoadStep.time must be >= 0 s, got {self.time!r}")
         if self.joint is not None and (
@@ -172,20 +167,8 @@ def _positive_float(name: str, v) -> float:
 
 
 def _plants(plants) -> list[DCMotor] | DCMotor:
-    if isinstance(plants, DCMotor):
-        return plants
-    try:
-        seq = list(plants)
-    except TypeError:
-        raise TypeError(
-            f"plants must be a DCMotor or a sequence of DCMotor, got {plants!r}"
-        ) from None
-    if not seq:
-        raise ValueError("plants must not be empty")
-    for i, p in enumerate(seq):
-        if not isinstance(p, DCMotor):
-            raise TypeError(f"plants[{i}] must be a DCMotor, got {type(p).__name__}")
-    return seq
+    """One motor (broadcast to every joint) or a validated list of them."""
+    return plants if isinstance(plants, DCMotor) else motor_sequence(plants, "plants")
 
 
 def _reference(reference, t: np.ndarray, n: int | None) -> np.ndarray:

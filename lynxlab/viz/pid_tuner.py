@@ -28,6 +28,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 
 from .. import thesis
+from ..checks import store_real_fields
 
 __all__ = ["TunerState", "TunerResult", "evaluate", "PIDTuner", "static_figure", "default_state"]
 
@@ -50,14 +51,8 @@ class TunerState:
     dt: float = 1e-3
 
     def __post_init__(self):
-        for name in ("Kp", "Ki", "Kd", "Tf", "u_limit", "torque", "t_load", "target_deg",
-                     "t_end", "dt"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
-                raise TypeError(f"{name} must be a real number, got {v!r}")
-            if not math.isfinite(float(v)):
-                raise ValueError(f"{name} must be finite, got {v!r}")
-            object.__setattr__(self, name, float(v))
+        store_real_fields(self, ("Kp", "Ki", "Kd", "Tf", "u_limit", "torque", "t_load",
+                                 "target_deg", "t_end", "dt"))
         for name in ("Tf", "u_limit", "t_load"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
