@@ -1,12 +1,233 @@
-"""Argument checks shared by the parameter dataclasses (a clear error, never a silent NaN)."""
+"""Argument checks shared by the whole package (a clear error, never a silent NaN).
+
+Every public entry point checks its arguments with these helpers, so that a wrong
+*kind* of value raises :class:`TypeError` and a wrong *value* raises
+:class:`ValueError`, the message naming the argument and what is allowed.
+
+* :func:`real_scalar` -- one finite real number (optionally ``> 0`` / ``>= 0``);
+* :func:`real_array` -- a float array (a copy), finite, optionally signed and shaped;
+* :func:`per_joint` -- a scalar or an ``(n,)`` vector, as an ``(n,)`` float array;
+* :func:`positive_int` -- an integer ``>= minimum`` (``bool`` refused);
+* :func:`check_dt` -- the sample time of a controller step;
+* :func:`controller_protocol` -- an object with ``reset(n)`` and a step method;
+* :func:`readonly` / :func:`frozen_mapping` -- immutable views of shared data;
+* :func:`store_real_fields` -- the fields of a frozen dataclass as finite floats.
+"""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from types import MappingProxyType
 
 import numpy as np
 
-__all__ = ["store_real_fields"]
+__all__ = [
+    "real_scalar", "real_array", "per_joint", "positive_int", "check_dt",
+    "controller_protocol", "readonly", "frozen_mapping", "store_real_fields",
+    "joint_signal", "broadcast_inputs", "MAX_SAMPLES",
+]
+
+#: Largest number of samples a record may hold (keeps a typo in ``t_end``/``n`` from
+#: becoming a MemoryError).
+MAX_SAMPLES = 20_000_000
+
+_REAL = (int, float, np.integer, np.floating)
+
+
+def _is_real(v) -> bool:
+    return not isinstance(v, (bool, np.bool_)) and isinstance(v, _REAL)
+
+
+def _sign_text(positive: bool, nonneg: bool) -> str:
+    return " and > 0" if positive else " and >= 0" if nonneg else ""
+
+
+def real_scalar(name: str, value, *, positive: bool = False, nonneg: bool = False,
+                allow_inf: bool = False, unit: str = "") -> float:
+    """``value`` as a float, checked.
+
+    Parameters
+    ----------
+    name : str
+        Argument name used in the messages.
+    value : object
+        A real number (Python or numpy scalar, or a 0-d array). ``bool`` is refused.
+    positive, nonneg : bool
+        Require ``> 0`` / ``>= 0``.
+    allow_inf : bool
+        Accept ``+inf`` (and ``-inf`` unless a sign is required); NaN is never accepted.
+    unit : str
+        Unit shown in the message (e.g. ``"s"``).
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is not a real number.
+    ValueError
+        If it is NaN, infinite (unless allowed) or has the wrong sign.
+    """
+    v = value
+    if isinstance(v, np.ndarray) and v.ndim == 0 and v.dtype.kind in "iuf":
+        v = v[()]
+    if not _is_real(v):
+        raise TypeError(f"{name} must be a real number, got {value!r}")
+    v = float(v)
+    u = f" {unit}" if unit else ""
+    if math.isnan(v) or (math.isinf(v) and not allow_inf):
+        raise ValueError(f"{name} must be a finite number{_sign_text(positive, nonneg)}{u}, "
+                         f"got {value!r}")
+    if positive and not v > 0:
+        raise ValueError(f"{name} must be > 0{u}, got {value!r}")
+    if nonneg and not v >= 0:
+        raise ValueError(f"{name} must be >= 0{u}, got {value!r}")
+    return v
+
+
+def real_array(name: str, value, *, positive: bool = False, nonneg: bool = False,
+               ndim: int | tuple | None = None, shape: tuple | None = None,
+               nonempty: bool = False) -> np.ndarray:
+    """``value`` as a new float array (never a view of the caller's), checked.
+
+    Raises TypeError if ``value`` is not numeric (strings, None, objects, booleans),
+    ValueError naming ``name`` for NaN/inf, a wrong sign, a wrong ``ndim``/``shape``
+    or an empty array when ``nonempty``.
+    """
+    if value is None or isinstance(value, (str, bytes)):
+        raise TypeError(f"{name} must be a real number or an array of reals, got {value!r}")
+    try:
+        arr = np.array(value, dtype=float)  # a copy
+    except (TypeError, ValueError):
+        raise TypeError(
+            f"{name} must be a real number or an array of reals, got {value!r}") from None
+    src = np.asarray(value)
+    if src.dtype.kind == "b" or (src.dtype == object and any(
+            isinstance(x, (bool, np.bool_)) for x in src.ravel().tolist())):
+        raise TypeError(f"{name} must hold real numbers, not booleans, got {value!r}")
+    if ndim is not None:
+        allowed = (ndim,) if isinstance(ndim, int) else tuple(ndim)
+        if arr.ndim not in allowed:
+            raise ValueError(f"{name} must have {' or '.join(map(str, allowed))} dimension(s), "
+                             f"got shape {arr.shape}")
+    if shape is not None and arr.shape != tuple(shape):
+        raise ValueError(f"{name} must have shape {tuple(shape)}, got {arr.shape}")
+    if nonempty and arr.size == 0:
+        raise ValueError(f"{name} must not be empty")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite (no NaN or inf), got {value!r}")
+    if positive and np.any(arr <= 0):
+        raise ValueError(f"{name} must be > 0, got {value!r}")
+    if nonneg and np.any(arr < 0):
+        raise ValueError(f"{name} must be >= 0, got {value!r}")
+    return arr
+
+
+def per_joint(name: str, value, n: int, *, positive: bool = False,
+              nonneg: bool = False) -> np.ndarray:
+    """A scalar (broadcast) or an ``(n,)`` vector as a new finite ``(n,)`` float array.
+
+    A vector of another length raises ValueError (it is never broadcast).
+    """
+    arr = real_array(name, value, positive=positive, nonneg=nonneg)
+    if arr.ndim == 0 or arr.shape == (1,) and n == 1:
+        return np.full(n, float(arr.reshape(-1)[0]))
+    if arr.shape != (n,):
+        raise ValueError(f"{name} must be a scalar or have shape ({n},) (one per joint), "
+                         f"got shape {arr.shape}")
+    return arr
+
+
+def joint_signal(name: str, value, n: int) -> np.ndarray:
+    """One sample of a per-joint signal (``r``, ``y``, ``d`` ...) as a finite (n,) array.
+
+    A scalar (or one-element array) is broadcast; any other shape than ``(n,)`` raises
+    ValueError (a (3,) signal is never broadcast onto one joint), NaN/inf raise
+    ValueError and a non-number TypeError, each naming ``name``.  Hot path: no copy
+    when ``value`` is already a float (n,) array.
+    """
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a real number or an array of {n} reals, "
+                        f"got {value!r}") from None
+    if a.shape != (n,):
+        if a.size != 1 or a.ndim > 1:
+            raise ValueError(f"{name} must be a scalar or have shape ({n},) (one per joint), "
+                             f"got shape {a.shape}")
+        a = np.full(n, float(a.reshape(-1)[0]))
+    if not np.isfinite(a).all():
+        raise ValueError(f"{name} must be finite (no NaN or inf), got {value!r}")
+    return a
+
+
+def broadcast_inputs(names, values) -> list:
+    """Input arrays of a fuzzy system, broadcast together; TypeError/ValueError naming them.
+
+    NaN is left for the caller to reject with the variable's name.
+    """
+    arrs = []
+    for name, v in zip(names, values, strict=True):
+        if v is None or isinstance(v, (str, bytes)):
+            raise TypeError(f"input {name!r} must be a real number or an array of reals, "
+                            f"got {v!r}")
+        try:
+            arrs.append(np.asarray(v, dtype=float))
+        except (TypeError, ValueError):
+            raise TypeError(f"input {name!r} must be a real number or an array of reals, "
+                            f"got {v!r}") from None
+    try:
+        return list(np.broadcast_arrays(*arrs))
+    except ValueError:
+        shapes = ", ".join(f"{n}: {a.shape}" for n, a in zip(names, arrs, strict=True))
+        raise ValueError(f"inputs must have shapes that broadcast together, got {shapes}") \
+            from None
+
+
+def positive_int(name: str, value, *, minimum: int = 1, maximum: int | None = None) -> int:
+    """``value`` as an int ``>= minimum`` (and ``<= maximum``).
+
+    A float with an integral value (``20.0``, ``1e3``) is accepted; a fractional or
+    non-finite float raises ValueError; ``bool``, strings and other kinds TypeError.
+    """
+    if isinstance(value, (float, np.floating)) and not isinstance(value, bool):
+        if not (math.isfinite(value) and float(value).is_integer()):
+            raise ValueError(f"{name} must be an integer, got {value!r}")
+        value = int(value)
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer, got {value!r}")
+    v = int(value)
+    if v < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    if maximum is not None and v > maximum:
+        raise ValueError(f"{name} must be an integer <= {maximum}, got {value!r}")
+    return v
+
+
+def check_dt(dt) -> float:
+    """The sample time of one controller step: a finite number > 0 s."""
+    return real_scalar("dt", dt, positive=True, unit="s")
+
+
+def controller_protocol(name: str, obj, step: str = "step") -> None:
+    """TypeError unless ``obj`` has callable ``reset(n)`` and ``step`` methods."""
+    missing = [m for m in ("reset", step) if not callable(getattr(obj, m, None))]
+    if missing:
+        raise TypeError(
+            f"{name} must be an object with reset(n) and {step}(...) methods; "
+            f"{type(obj).__name__} has no {' or '.join(missing)}"
+        )
+
+
+def readonly(value) -> np.ndarray:
+    """A read-only float copy of ``value`` (a caller cannot change shared data through it)."""
+    arr = np.array(value, dtype=float)
+    arr.flags.writeable = False
+    return arr
+
+
+def frozen_mapping(d: Mapping) -> MappingProxyType:
+    """A read-only view of a copy of ``d``."""
+    return MappingProxyType(dict(d))
 
 
 def store_real_fields(obj, names, prefix: str = "") -> None:
@@ -16,9 +237,5 @@ def store_real_fields(obj, names, prefix: str = "") -> None:
     naming the field as ``prefix + name``.
     """
     for name in names:
-        v = getattr(obj, name)
-        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
-            raise TypeError(f"{prefix}{name} must be a real number, got {v!r}")
-        if not math.isfinite(float(v)):
-            raise ValueError(f"{prefix}{name} must be finite, got {v!r}")
-        object.__setattr__(obj, name, float(v))
+        v = real_scalar(f"{prefix}{name}", getattr(obj, name))
+        object.__setattr__(obj, name, v)

@@ -34,10 +34,9 @@ Ki))``) and is discretised with the backward difference like the PID; with
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
+from .checks import check_dt, joint_signal, positive_int, real_array, real_scalar
 from .motor import DCMotor, motor_sequence
 
 __all__ = ["gcd_tf", "ideal_feedforward_tf", "LoadFeedforward", "ThesisFeedforward"]
@@ -52,9 +51,9 @@ def gcd_tf(motor: DCMotor, Kp: float, Ki: float, Kd: float):
     """
     import control
 
-    for name, v in (("Kp", Kp), ("Ki", Ki), ("Kd", Kd)):
-        if not math.isfinite(float(v)):
-            raise ValueError(f"{name} must be finite, got {v!r}")
+    if not isinstance(motor, DCMotor):
+        raise TypeError(f"motor must be a DCMotor, got {type(motor).__name__}")
+    Kp, Ki, Kd = (real_scalar(name, v) for name, v in (("Kp", Kp), ("Ki", Ki), ("Kd", Kd)))
     if Kd == 0 and Kp == 0 and Ki == 0:
         raise ValueError("the PID gains are all zero: G_cd = G_d/(G_p G_c) does not exist")
     c = motor.gr * motor.Kt
@@ -65,6 +64,8 @@ def ideal_feedforward_tf(motor: DCMotor):
     """``G_d/G_p = (La s + Ra)/(gr Kt)`` (eq. 3.18): improper; for analysis in TF algebra only."""
     import control
 
+    if not isinstance(motor, DCMotor):
+        raise TypeError(f"motor must be a DCMotor, got {type(motor).__name__}")
     return control.tf([motor.La / (motor.gr * motor.Kt), motor.Ra / (motor.gr * motor.Kt)], [1.0])
 
 
@@ -87,16 +88,13 @@ class LoadFeedforward:
 
     def __init__(self, motors, *, Tf: float = 0.0, gain: float = 1.0):
         self.motors = motor_sequence(motors)
-        Tf = float(Tf)
-        if not math.isfinite(Tf) or Tf < 0:
-            raise ValueError(f"Tf must be a finite number >= 0 (seconds), got {Tf!r}")
-        gain = float(gain)
-        if not math.isfinite(gain):
-            raise ValueError(f"gain must be finite, got {gain!r}")
+        Tf = real_scalar("Tf", Tf, nonneg=True, unit="s")
+        gain = real_scalar("gain", gain)
         self.Tf, self.gain = Tf, gain
         self.reset(len(self.motors))
 
     def reset(self, n: int) -> None:
+        n = positive_int("n", n)
         ms = self.motors
         if len(ms) == 1:
             ms = ms * n
@@ -109,13 +107,19 @@ class LoadFeedforward:
         self._f = np.zeros(n)
 
     def step(self, d, dt) -> np.ndarray:
-        """Volts (n,) for the measured load torque ``d`` (n,) held over this sample."""
-        if not dt > 0:
-            raise ValueError(f"dt must be > 0 (seconds), got {dt!r}")
-        d = np.asarray(d, dtype=float)
-        self._f = (self.Tf * self._f + (d - self._d_prev)) / (self.Tf + dt)
-        self._d_prev = d
-        return self._cR * d + self._cL * self._f
+        """Volts (n,) for the measured load torque ``d`` (n,) held over this sample.
+
+        ``d`` must be finite, a scalar or shape (n,); it is copied (the caller's buffer is
+        never kept).
+        """
+        dt = check_dt(dt)
+        d = np.array(joint_signal("d", d, self._d_prev.size), dtype=float)  # a copy
+        f = (self.Tf * self._f + (d - self._d_prev)) / (self.Tf + dt)
+        u = self._cR * d + self._cL * f
+        if not np.isfinite(u).all():
+            raise ValueError("d is too large: the feedforward voltage overflows")
+        self._f, self._d_prev = f, d
+        return u
 
 
 class ThesisFeedforward:
@@ -142,14 +146,11 @@ class ThesisFeedforward:
         from .pid import DEFAULT_TF, PID
 
         self.motors = motor_sequence(motors)
-        self.Kp, self.Ki, self.Kd = (np.atleast_1d(np.asarray(g, float)) for g in (Kp, Ki, Kd))
-        for name in ("Kp", "Ki", "Kd"):
-            a = getattr(self, name)
-            if not np.all(np.isfinite(a)):
-                raise ValueError(f"{name} must be finite, got {a!r}")
+        self.Kp, self.Ki, self.Kd = (np.atleast_1d(real_array(nm, g, ndim=(0, 1)))
+                                     for nm, g in (("Kp", Kp), ("Ki", Ki), ("Kd", Kd)))
         if np.any(self.Kd <= 0):
             raise ValueError("Kd must be > 0: with Kd = 0 eq. (3.19) is improper")
-        self.Tf = DEFAULT_TF if Tf is None else float(Tf)
+        self.Tf = DEFAULT_TF if Tf is None else real_scalar("Tf", Tf, nonneg=True, unit="s")
         self._pid = PID(self.Kp, self.Ki, self.Kd, Tf=self.Tf)
         self._PID = PID
         self._dt = None
@@ -175,6 +176,11 @@ class ThesisFeedforward:
         return b, a
 
     def reset(self, n: int) -> None:
+        n = positive_int("n", n)
+        for name in ("Kp", "Ki", "Kd"):
+            if getattr(self, name).size not in (1, n):
+                raise ValueError(f"{name} has {getattr(self, name).size} entries but the "
+                                 f"feedforward was reset for n={n}")
         if len(self.motors) not in (1, n):
             raise ValueError(
                 f"ThesisFeedforward has {len(self.motors)} motors but was reset for n={n}")
@@ -187,12 +193,12 @@ class ThesisFeedforward:
         self._dt = None
 
     def step(self, d, dt) -> np.ndarray:
-        if not dt > 0:
-            raise ValueError(f"dt must be > 0 (seconds), got {dt!r}")
+        """Volts (n,) for the measured load torque ``d`` (finite, scalar or (n,))."""
+        dt = check_dt(dt)
+        d = joint_signal("d", d, self.n)
         if self._dt != dt:
             self._b, self._a = self._design(self.n, dt)
             self._dt = dt
-        d = np.asarray(d, dtype=float)
         b, a, z = self._b, self._a, self._z
         w = b[:, 0] * d + z[:, 0]
         z0 = b[:, 1] * d - a[:, 1] * w + z[:, 1]

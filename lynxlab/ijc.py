@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import thesis
-from .motor import LYNX6_MOTORS, DCMotor, motor_sequence
+from .motor import LYNX6_MOTORS, motor_sequence
 
 __all__ = ["IJCGains", "thesis_pid_gains", "thesis_pid", "run_ijc", "ijc_metrics",
            "load_deviation_deg", "JOINT_NAMES"]
@@ -85,13 +85,19 @@ def thesis_pid_gains(motors=LYNX6_MOTORS, *, os_pct: float | None = None,
         0.1 from :data:`lynxlab.thesis.APPENDIX_B`; speed-up 1.5, inferred from
         Table B.1).
     """
+    from .checks import readonly, real_scalar
+
     motors = tuple(motor_sequence(motors))
-    os_pct = thesis.APPENDIX_B["spec_overshoot_pct"] if os_pct is None else float(os_pct)
-    pi_zero = -thesis.APPENDIX_B["pi_zero"] if pi_zero is None else float(pi_zero)
-    designs = _design_cached(motors, os_pct, float(speedup), pi_zero)
+    os_pct = (thesis.APPENDIX_B["spec_overshoot_pct"] if os_pct is None
+              else real_scalar("os_pct", os_pct))
+    pi_zero = (-thesis.APPENDIX_B["pi_zero"] if pi_zero is None
+               else real_scalar("pi_zero", pi_zero, positive=True))
+    speedup = real_scalar("speedup", speedup, positive=True)
+    designs = _design_cached(motors, os_pct, speedup, pi_zero)
+    # read-only copies: the designs are cached and shared between calls
     return IJCGains(
-        np.array([d.Kp for d in designs]), np.array([d.Ki for d in designs]),
-        np.array([d.Kd for d in designs]), designs,
+        readonly([d.Kp for d in designs]), readonly([d.Ki for d in designs]),
+        readonly([d.Kd for d in designs]), designs,
         f"Appendix B root-locus design on each joint's motor TF ({os_pct:g} % overshoot, "
         f"design point {speedup:g}x the uncompensated dominant pole, PI zero at -{pi_zero:g})",
     )
@@ -113,15 +119,15 @@ def run_ijc(controller, motors=LYNX6_MOTORS, target_deg=thesis.DESIRED_DEG, t_en
     limits the *angle* inputs, not the motor voltage.  Returns the engine's
     :class:`lynxlab.simulate.SimResult` (angles in rad).
     """
+    from .checks import controller_protocol, real_array
     from .simulate import simulate
 
-    motors = (motors,) if isinstance(motors, DCMotor) else tuple(motors)
-    target = np.asarray(target_deg, dtype=float)
+    controller_protocol("controller", controller)
+    motors = tuple(motor_sequence(motors, "motors"))
+    target = real_array("target_deg", target_deg)
     if target.ndim != 1 or target.size != len(motors):
         raise ValueError(f"target_deg must have one angle per motor ({len(motors)}), "
                          f"got shape {target.shape}")
-    if not np.all(np.isfinite(target)):
-        raise ValueError("target_deg contains NaN or inf")
     home = np.deg2rad(np.asarray(thesis.HOME_DEG[: len(motors)], dtype=float))
     return simulate(list(motors), controller, np.deg2rad(target), t_end=t_end, dt=dt,
                     loads=loads, u_limit=u_limit, feedforward=feedforward,
@@ -129,9 +135,19 @@ def run_ijc(controller, motors=LYNX6_MOTORS, target_deg=thesis.DESIRED_DEG, t_en
 
 
 def ijc_metrics(result) -> list:
-    """:func:`lynxlab.metrics.step_metrics` for each joint of a :func:`run_ijc` result."""
-    from .metrics import step_metrics
+    """:func:`lynxlab.metrics.step_metrics` for each joint of a :func:`run_ijc` result.
 
+    A run stopped before its second sample (e.g. a controller whose first voltage is
+    not finite) gives NaN figures with the run's ``reason`` for every joint.
+    """
+    from .metrics import _nan_metrics, step_metrics
+    from .simulate import SimResult
+
+    if not isinstance(result, SimResult):
+        raise TypeError(f"result must be a SimResult, got {type(result).__name__}")
+    if result.t.size < 2:
+        why = result.reason or "the record holds fewer than 2 samples"
+        return [_nan_metrics(why) for _ in range(result.theta.shape[1])]
     return [step_metrics(result.t, result.theta[:, j], result.r[-1, j], result.theta[0, j],
                          stable=result.stable, reason=result.reason)
             for j in range(result.theta.shape[1])]
@@ -148,7 +164,11 @@ def load_deviation_deg(make_controller, loads, *, motors=LYNX6_MOTORS, feedforwa
     its slow tail are not counted.  Other keyword arguments go to
     :func:`run_ijc`.  Returns ``(loaded_result, unloaded_result, deviation)``.
     """
-    loads = tuple(loads)
+    from .simulate import check_loads
+
+    if not callable(make_controller):
+        raise TypeError(f"make_controller must be callable, got {make_controller!r}")
+    loads = check_loads(loads)
     if not loads:
         raise ValueError("loads must hold at least one LoadStep")
     loaded = run_ijc(make_controller(), motors, loads=loads, feedforward=feedforward, **kwargs)

@@ -23,6 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checks import real_scalar
+
 __all__ = ["StepMetrics", "step_metrics", "CompareTable", "compare_table"]
 
 
@@ -117,28 +119,47 @@ def step_metrics(
 
     Raises
     ------
+    TypeError
+        If an argument is not a number / array of numbers.
     ValueError
-        If ``t`` and ``y`` are not equal-length 1-D arrays, ``t`` is not increasing, or
-        ``reference``/``y0`` is not finite.
+        If ``t`` and ``y`` are not equal-length 1-D arrays, ``t`` is not finite and
+        increasing, ``reference``/``y0`` is not finite, ``settling_threshold`` is not in
+        (0, 1) or ``rise_limits`` is not ``(lo, hi)`` with ``0 <= lo < hi <= 1``.
     """
     import control
 
-    t = np.asarray(t, dtype=float)
-    y = np.asarray(y, dtype=float)
+    arrays = []
+    for name, v in (("t", t), ("y", y)):
+        try:
+            arrays.append(np.asarray(v, dtype=float))
+        except (TypeError, ValueError):
+            raise TypeError(f"{name} must be a 1-D array of real numbers, got {v!r}") from None
+    t, y = arrays
     if t.ndim != 1 or y.ndim != 1 or t.shape != y.shape:
         raise ValueError(f"t and y must be 1-D of equal length, got {t.shape} and {y.shape}")
-    if t.size < 2:
-        raise ValueError("t and y need at least 2 samples")
-    if not np.all(np.diff(t) > 0):
-        raise ValueError("t must be strictly increasing")
-    for name, v in (("reference", reference), ("y0", y0)):
-        if not math.isfinite(float(v)):
-            raise ValueError(f"{name} must be finite, got {v!r}")
-    reference, y0 = float(reference), float(y0)
+    reference = real_scalar("reference", reference)
+    y0 = real_scalar("y0", y0)
+    settling_threshold = real_scalar("settling_threshold", settling_threshold)
     if not (0 < settling_threshold < 1):
         raise ValueError(f"settling_threshold must be in (0, 1), got {settling_threshold!r}")
+    try:
+        lo, hi = rise_limits
+    except (TypeError, ValueError):
+        raise TypeError(f"rise_limits must be a pair (lo, hi), got {rise_limits!r}") from None
+    lo = real_scalar("rise_limits[0]", lo)
+    hi = real_scalar("rise_limits[1]", hi)
+    if not 0 <= lo < hi <= 1:
+        raise ValueError(f"rise_limits must be (lo, hi) with 0 <= lo < hi <= 1, "
+                         f"got {rise_limits!r}")
+    rise_limits = (lo, hi)
     if not stable:
         return _nan_metrics(reason or "unstable run")
+    if t.size < 2:
+        raise ValueError("t and y need at least 2 samples")
+    if not np.all(np.isfinite(t)):
+        raise ValueError("t must be finite (no NaN or inf)")
+    if not np.all(np.diff(t) > 0):
+        raise ValueError("t must be strictly increasing")
     if not np.all(np.isfinite(y)):
         return _nan_metrics("response contains NaN or inf")
     step = reference - y0
@@ -282,6 +303,9 @@ def compare_table(
     else:
         if ours is not None or thesis is not None:
             raise ValueError("pass either (ours, thesis) or rows=..., not both")
+        if isinstance(rows, (str, bytes)) or not hasattr(rows, "__iter__"):
+            raise TypeError(f"rows must be a sequence of (label, ours, thesis[, note]), "
+                            f"got {rows!r}")
         rows = list(rows)
         for i, r in enumerate(rows):
             if not isinstance(r, (tuple, list)) or not (3 <= len(r) <= 4):

@@ -47,6 +47,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checks import check_dt, joint_signal, per_joint, positive_int, real_array, real_scalar
+
 __all__ = [
     "ParallelPID",
     "IdealPID",
@@ -70,25 +72,20 @@ ANTIWINDUP = ("clamp", "backcalc", "none")
 
 
 def _finite(name: str, value, *, nonneg: bool = False) -> np.ndarray:
-    """``value`` as a float array; ValueError naming ``name`` if not finite."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be a real number or array of reals, got {value!r}") from exc
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite (no NaN or inf), got {value!r}")
-    if nonneg and np.any(arr < 0):
-        raise ValueError(f"{name} must be >= 0, got {value!r}")
-    return arr
+    """``value`` as a new float array; TypeError/ValueError naming ``name`` if not finite."""
+    return real_array(name, value, nonneg=nonneg)
 
 
 def _scalar(name: str, value, *, nonneg: bool = False, positive: bool = False) -> float:
-    arr = _finite(name, value, nonneg=nonneg)
-    if arr.ndim != 0:
-        raise ValueError(f"{name} must be a scalar, got shape {arr.shape}")
-    if positive and not arr > 0:
-        raise ValueError(f"{name} must be > 0, got {value!r}")
-    return float(arr)
+    return real_scalar(name, value, nonneg=nonneg, positive=positive)
+
+
+_signal = joint_signal
+
+
+def _overflow():
+    raise ValueError("r - y is too large for these gains: the PID output overflows "
+                     "(not finite); the controller state is unchanged")
 
 
 # --------------------------------------------------------------------------
@@ -135,8 +132,8 @@ class IdealPID:
 
     def __post_init__(self):
         object.__setattr__(self, "Kp", _scalar("Kp", self.Kp))
-        Ti = float(self.Ti)
-        if math.isnan(Ti) or Ti <= 0:
+        Ti = real_scalar("Ti", self.Ti, allow_inf=True)
+        if not Ti > 0:
             raise ValueError(f"Ti must be > 0 (inf for no integral action), got {self.Ti!r}")
         object.__setattr__(self, "Ti", Ti)
         object.__setattr__(self, "Td", _scalar("Td", self.Td, nonneg=True))
@@ -252,18 +249,23 @@ class PID:
 
     def __init__(self, Kp, Ki=0.0, Kd=0.0, *, Tf: float = DEFAULT_TF, u_limit=None,
                  antiwindup: str = "clamp", Tt: float | None = None):
+        # copies, read-only: editing the caller's array later cannot change the gains
         self.Kp = _finite("Kp", Kp)
         self.Ki = _finite("Ki", Ki)
         self.Kd = _finite("Kd", Kd)
         for name in ("Kp", "Ki", "Kd"):
-            if getattr(self, name).ndim > 1:
-                raise ValueError(f"{name} must be a scalar or a 1-D array (n,)")
+            a = getattr(self, name)
+            if a.ndim > 1 or (a.ndim == 1 and a.size == 0):
+                raise ValueError(f"{name} must be a scalar or a non-empty 1-D array (n,), "
+                                 f"got shape {a.shape}")
+            a.flags.writeable = False
         self.Tf = _scalar("Tf", Tf, nonneg=True)
         if u_limit is not None:
-            u_limit = _finite("u_limit", u_limit)
-            if np.any(u_limit <= 0):
-                raise ValueError(f"u_limit must be > 0 (volts), got {u_limit!r}")
+            u_limit = real_array("u_limit", u_limit, positive=True, ndim=(0, 1), nonempty=True)
+            u_limit.flags.writeable = False
         self.u_limit = u_limit
+        if not isinstance(antiwindup, str):
+            raise TypeError(f"antiwindup must be one of {ANTIWINDUP}, got {antiwindup!r}")
         if antiwindup not in ANTIWINDUP:
             raise ValueError(f"antiwindup must be one of {ANTIWINDUP}, got {antiwindup!r}")
         self.antiwindup = antiwindup
@@ -276,18 +278,18 @@ class PID:
     # -- protocol -----------------------------------------------------------
     def _infer_n(self) -> int:
         sizes = {a.size for a in (self.Kp, self.Ki, self.Kd) if a.ndim == 1}
+        if self.u_limit is not None and self.u_limit.ndim == 1:
+            sizes.add(self.u_limit.size)
         if len(sizes) > 1:
             raise ValueError(f"Kp, Ki, Kd arrays must have the same length, got {sorted(sizes)}")
         return sizes.pop() if sizes else 1
 
     def reset(self, n: int) -> None:
         """Clear the integrator and derivative filter for ``n`` joints."""
-        if not isinstance(n, (int, np.integer)) or n < 1:
-            raise ValueError(f"n must be a positive integer, got {n!r}")
-        n = int(n)
-        for name in ("Kp", "Ki", "Kd"):
+        n = positive_int("n", n)
+        for name in ("Kp", "Ki", "Kd", "u_limit"):
             a = getattr(self, name)
-            if a.ndim == 1 and a.size != n:
+            if a is not None and a.ndim == 1 and a.size != n:
                 raise ValueError(
                     f"{name} has {a.size} entries but the controller was reset for n={n}")
         self.n = n
@@ -339,20 +341,27 @@ class PID:
         is applied after it, back-calculation takes the general path.
         """
         if (self.antiwindup == "backcalc" and self._lim is not None) or \
-                type(r) is not np.ndarray or type(y) is not np.ndarray:
+                type(r) is not np.ndarray or type(y) is not np.ndarray or \
+                r.dtype.kind != "f" or y.dtype.kind != "f":
             return self.step_gains(r, y, dt, self._Kp, self._Ki, self._Kd)
-        if dt != self._dt:
-            if not dt > 0 or not math.isfinite(dt):
-                raise ValueError(f"dt must be a finite number > 0 (seconds), got {dt!r}")
-            self._K = self._fast_matrix(dt)
-            self._dt = dt
+        if type(dt) is not float or dt != self._dt:
+            dt = check_dt(dt)
+            if dt != self._dt:
+                self._K = self._fast_matrix(dt)
+                self._dt = dt
         n = self.n
         v = self._v
         if r.shape != (n,) or y.shape != (n,):
             return self.step_gains(r, y, dt, self._Kp, self._Ki, self._Kd)
         np.subtract(r, y, out=v[3 * n:])
+        if not np.isfinite(v[3 * n:]).all():  # NaN/inf never becomes a voltage (nor state)
+            _signal("r", r, n)
+            _signal("y", y, n)
+            raise ValueError("r - y must be finite, got an overflow")
         w = self._K.dot(v)
         u = w[3 * n:]
+        if not np.isfinite(w).all():
+            _overflow()
         lim = self._lim
         if lim is not None and (np.abs(u) > lim).any():
             u_sat = np.clip(u, -lim, lim)
@@ -370,20 +379,22 @@ class PID:
 
         Same integrator and derivative-filter state as :meth:`step`; this is
         how a gain scheduler (the fuzzy supervisor of Chapter 5) drives the
-        PID.  Gains are not validated here (hot path); pass finite values.
+        PID.  Gains are not validated here (hot path); pass finite values.  ``r`` and
+        ``y`` must be finite scalars or (n,) (ValueError otherwise; the state is kept).
         """
-        if not dt > 0 or not math.isfinite(dt):
-            raise ValueError(f"dt must be a finite number > 0 (seconds), got {dt!r}")
+        dt = check_dt(dt)
         n = self.n
         v = self._v
-        e = np.asarray(r, dtype=float) - np.asarray(y, dtype=float)
-        if e.shape != (n,):
-            e = np.broadcast_to(e, (n,))
+        e = _signal("r", r, n) - _signal("y", y, n)
+        if not np.isfinite(e).all():
+            raise ValueError("r - y must be finite, got an overflow")
         I_old, f_old, e_prev = v[:n], v[n:2 * n], v[2 * n:3 * n]
         Tf = self.Tf
         f = (Tf * f_old + (e - e_prev)) / (Tf + dt)
         I_new = I_old + (Ki * dt) * e
         u = Kp * e + I_new + Kd * f
+        if not (np.isfinite(u).all() and np.isfinite(I_new).all() and np.isfinite(f).all()):
+            _overflow()
         lim = self._lim
         if lim is not None:
             u_sat = np.clip(u, -lim, lim)
@@ -413,6 +424,7 @@ class PID:
     # -- analysis -----------------------------------------------------------
     def tf(self, joint: int = 0):
         """Continuous counterpart (same gains and filter) of one joint's PID."""
+        joint = positive_int("joint", joint, minimum=0, maximum=self.n - 1)
         return pid_tf(self._Kp[joint], self._Ki[joint], self._Kd[joint], Tf=self.Tf)
 
     def __repr__(self) -> str:
@@ -456,16 +468,16 @@ class LinearPIDLoop:
 
     def __init__(self, motors, Kp, Ki=0.0, Kd=0.0, *, Tf=DEFAULT_TF, dt=1e-3,
                  feedforward=False, ff_Tf=0.0):
-        from .motor import DCMotor
+        from .motor import DCMotor, motor_sequence
         from .simulate import discretize
 
-        ms = [motors] if isinstance(motors, DCMotor) else list(motors)
+        ms = [motors] if isinstance(motors, DCMotor) else motor_sequence(motors)
         n = len(ms)
         dt = _scalar("dt", dt, positive=True)
         Tf = _scalar("Tf", Tf, nonneg=True)
         ff_Tf = _scalar("ff_Tf", ff_Tf, nonneg=True)
-        Kp, Ki, Kd = (np.broadcast_to(_finite(nm, g), (n,)) for nm, g in
-                      (("Kp", Kp), ("Ki", Ki), ("Kd", Kd)))
+        Kp, Ki, Kd = (per_joint(nm, g, n) for nm, g in (("Kp", Kp), ("Ki", Ki), ("Kd", Kd)))
+        feedforward = bool(feedforward)
         ns = self.NS
         A = np.zeros((ns * n, ns * n))
         B = np.zeros((ns * n, 2 * n))
@@ -534,13 +546,23 @@ class LinearPIDLoop:
         Stops early (shorter arrays) if ``|theta|`` exceeds the engine's
         divergence limit.
         """
-        from .simulate import DIVERGENCE_LIMIT_RAD
+        from .checks import MAX_SAMPLES
+        from .simulate import DIVERGENCE_LIMIT_RAD, check_loads
 
         n, dt = self.n, self.dt
-        N = int(round(_scalar("t_end", t_end, positive=True) / dt))
+        t_end = _scalar("t_end", t_end, positive=True)
+        if not t_end / dt <= MAX_SAMPLES:
+            raise ValueError(f"t_end/dt = {t_end / dt:.3g} samples is too long a record")
+        N = int(round(t_end / dt))
+        if N < 1:
+            raise ValueError(f"t_end must be at least one sample (dt={dt:g}), got {t_end!r}")
+        if (N + 1) * n > MAX_SAMPLES:
+            raise ValueError(f"t_end/dt = {N} samples x {n} joints is too long a record "
+                             f"(> {MAX_SAMPLES:g})")
         t = np.arange(N + 1) * dt
-        r = np.broadcast_to(_finite("reference", reference), (n,))
+        r = per_joint("reference", reference, n)
         D = np.zeros((N + 1, n))
+        loads = check_loads(loads, n)
         for ld in loads:
             k0 = int(math.ceil(ld.time / dt - 1e-9))
             if ld.joint is None:
@@ -552,7 +574,7 @@ class LinearPIDLoop:
         BW = np.einsum("tk,sk->ts", W, self.B)
         z = np.zeros(self.A.shape[0])
         if theta0 is not None:
-            th0 = np.broadcast_to(_finite("theta0", theta0), (n,))
+            th0 = per_joint("theta0", theta0, n)
             z[1::self.NS] = th0
         if self.is_stable():
             # stable: the recurrence by doubling on each constant-input segment

@@ -47,11 +47,15 @@ def perturbed_motors(motors=LYNX6_MOTORS, spread: float = 0.2, n_samples: int = 
     seed : int
         Seed of the numpy generator (fixed: the book is deterministic).
     """
-    motors = (motors,) if isinstance(motors, DCMotor) else tuple(motors)
-    if not (np.isfinite(spread) and 0.0 <= spread <= 0.9):
+    from .checks import positive_int, real_scalar
+    from .motor import motor_sequence
+
+    motors = tuple(motor_sequence(motors))
+    spread = real_scalar("spread", spread)
+    if not 0.0 <= spread <= 0.9:
         raise ValueError(f"spread must be in [0, 0.9] (relative), got {spread!r}")
-    if int(n_samples) != n_samples or n_samples < 1:
-        raise ValueError(f"n_samples must be a positive integer, got {n_samples!r}")
+    n_samples = positive_int("n_samples", n_samples, maximum=100_000)
+    seed = positive_int("seed", seed, minimum=0)
     rng = np.random.default_rng(seed)
     out = []
     for _ in range(int(n_samples)):
@@ -104,6 +108,15 @@ def monte_carlo(make_controller, motor_sets, *, t_end: float = 3.0, dt: float = 
     from . import thesis
     from .ijc import ijc_metrics, run_ijc
 
+    if not callable(make_controller):
+        raise TypeError(f"make_controller must be callable, got {make_controller!r}")
+    try:
+        motor_sets = list(motor_sets)
+    except TypeError:
+        raise TypeError(f"motor_sets must be a sequence of motor sequences, got "
+                        f"{motor_sets!r}") from None
+    if not motor_sets:
+        raise ValueError("motor_sets must hold at least one set of motors")
     target = thesis.DESIRED_DEG if target_deg is None else target_deg
     os_, tr, sse, stable = [], [], [], []
     for motors in motor_sets:
@@ -113,4 +126,6 @@ def monte_carlo(make_controller, motor_sets, *, t_end: float = 3.0, dt: float = 
         tr.append([m.rise_time for m in ms])
         sse.append([m.sse for m in ms])
         stable.append(res.stable)
+    if len({len(row) for row in os_}) > 1:
+        raise ValueError("motor_sets must all hold the same number of motors")
     return MonteCarloResult(np.array(os_), np.array(tr), np.array(sse), np.array(stable))

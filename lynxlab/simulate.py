@@ -35,11 +35,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .checks import store_real_fields
+from .checks import (
+    MAX_SAMPLES,
+    controller_protocol,
+    per_joint,
+    real_scalar,
+    store_real_fields,
+)
 from .motor import DCMotor, motor_sequence
 
 __all__ = [
-    "simulate", "SimResult", "LoadStep", "OpenLoop", "discretize", "DIVERGENCE_LIMIT_RAD",
+    "simulate", "SimResult", "LoadStep", "OpenLoop", "discretize", "check_loads",
+    "DIVERGENCE_LIMIT_RAD",
 ]
 
 #: A joint angle beyond this (rad, about 16 turns) means the loop has diverged.
@@ -126,18 +133,56 @@ class OpenLoop:
 
     def __init__(self, voltage):
         if not callable(voltage):
-            v = np.asarray(voltage, dtype=float)
-            if not np.all(np.isfinite(v)):
-                raise ValueError(f"voltage must be finite, got {voltage!r}")
+            from .checks import real_array
+
+            voltage = real_array("voltage", voltage, ndim=(0, 1), nonempty=True)
+            voltage.flags.writeable = False
         self.voltage = voltage
 
     def reset(self, n: int) -> None:
+        from .checks import positive_int
+
+        n = positive_int("n", n)
+        if not callable(self.voltage) and self.voltage.ndim == 1 and self.voltage.size not in (
+                1, n):
+            raise ValueError(f"voltage has {self.voltage.size} entries but the loop has n={n}")
         self._n, self._k = n, 0
 
     def step(self, r, y, dt):
         v = self.voltage(self._k * dt) if callable(self.voltage) else self.voltage
         self._k += 1
-        return np.broadcast_to(np.asarray(v, dtype=float), (self._n,)).astype(float)
+        return per_joint("voltage", v, self._n)
+
+
+def check_loads(loads, n: int | None = None) -> tuple[LoadStep, ...]:
+    """``loads`` as a tuple of :class:`LoadStep` (one ``LoadStep`` alone is accepted).
+
+    Parameters
+    ----------
+    loads : LoadStep or sequence of LoadStep
+        The load schedule of a run.
+    n : int, optional
+        Number of joints; each step's ``joint`` must then be in ``0..n-1`` or None.
+
+    Raises
+    ------
+    TypeError
+        If ``loads`` is not a sequence of :class:`LoadStep`.
+    ValueError
+        If a step names a joint outside ``0..n-1``.
+    """
+    if isinstance(loads, LoadStep):
+        loads = (loads,)
+    try:
+        loads = tuple(loads)
+    except TypeError:
+        raise TypeError(f"loads must be a sequence of LoadStep, got {loads!r}") from None
+    for j, ld in enumerate(loads):
+        if not isinstance(ld, LoadStep):
+            raise TypeError(f"loads[{j}] must be a LoadStep, got {type(ld).__name__}")
+        if n is not None and ld.joint is not None and not 0 <= ld.joint < n:
+            raise ValueError(f"loads[{j}].joint must be in 0..{n - 1} or None, got {ld.joint}")
+    return loads
 
 
 def discretize(motor: DCMotor, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -145,25 +190,38 @@ def discretize(motor: DCMotor, dt: float) -> tuple[np.ndarray, np.ndarray, np.nd
 
     ``expm([[A, B, Bd], [0, 0, 0]] dt) = [[Ad, Bv, Bw], [0, I, 0] ...]``: the standard
     augmented-matrix construction (the same as ``control.c2d(..., 'zoh')``).
+
+    Raises
+    ------
+    TypeError
+        If ``motor`` is not a :class:`~lynxlab.motor.DCMotor` or ``dt`` not a number.
+    ValueError
+        If ``dt`` is not a finite number > 0, or the motor's time constants are so far
+        from ``dt`` that the exponential cannot be computed in floating point.
     """
     from scipy.linalg import expm
 
+    if not isinstance(motor, DCMotor):
+        raise TypeError(f"motor must be a DCMotor, got {type(motor).__name__}")
+    dt = real_scalar("dt", dt, positive=True, unit="s")
     A, B, Bd, _ = motor.matrices()
     M = np.zeros((5, 5))
     M[:3, :3] = A
     M[:3, 3] = B
     M[:3, 4] = Bd
-    E = expm(M * dt)
+    with np.errstate(all="ignore"):
+        E = expm(M * dt) if np.all(np.isfinite(M * dt)) else np.full((5, 5), np.nan)
+    if not np.all(np.isfinite(E)):
+        raise ValueError(
+            f"motor {motor!r} cannot be discretised with dt={dt:g} s: its model matrix has "
+            f"entries up to {np.abs(M).max():.3g} 1/s, and exp(A dt) is not finite in "
+            "floating point (check La, Jm and dt)"
+        )
     return E[:3, :3], E[:3, 3], E[:3, 4]
 
 
 def _positive_float(name: str, v) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a real number, got {v!r}")
-    v = float(v)
-    if not math.isfinite(v) or v <= 0:
-        raise ValueError(f"{name} must be finite and > 0, got {v!r}")
-    return v
+    return real_scalar(name, v, positive=True)
 
 
 def _plants(plants) -> list[DCMotor] | DCMotor:
@@ -171,30 +229,52 @@ def _plants(plants) -> list[DCMotor] | DCMotor:
     return plants if isinstance(plants, DCMotor) else motor_sequence(plants, "plants")
 
 
+def _sample(value, what: str) -> np.ndarray:
+    """One reference value as a float array; TypeError naming ``what`` for a non-number."""
+    if value is None or isinstance(value, (str, bytes)):
+        raise TypeError(f"{what} must be a real number or an array of joint angles (rad), "
+                        f"got {value!r}")
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{what} must be a real number or an array of joint angles (rad), "
+                        f"got {value!r}") from None
+
+
 def _reference(reference, t: np.ndarray, n: int | None) -> np.ndarray:
     """The reference as a (T, n) float array (n inferred when None)."""
     T = t.size
     if callable(reference):
-        first = np.atleast_1d(np.asarray(reference(float(t[0])), dtype=float))
-        if first.ndim != 1:
+        first = np.atleast_1d(_sample(reference(float(t[0])), "reference(t)"))
+        if first.ndim != 1 or first.size == 0:
             raise ValueError(f"reference(t) must return a scalar or (n,), got shape {first.shape}")
         m = first.size if n is None else n
         if first.size not in (1, m):
             raise ValueError(f"reference(t) must return a scalar or ({m},), got {first.size}")
+        if T * m > MAX_SAMPLES:
+            raise ValueError(f"t_end/dt = {T - 1} samples x {m} joints is too long a record "
+                             f"(> {MAX_SAMPLES:g})")
         R = np.empty((T, m))
         R[0] = first
         for k in range(1, T):
-            v = np.asarray(reference(float(t[k])), dtype=float)
+            v = _sample(reference(float(t[k])), "reference(t)")
             if v.shape not in ((), (1,), (m,)):
                 raise ValueError(f"reference(t) changed shape to {v.shape} at t={t[k]:g}")
             R[k] = v
+            if not np.all(np.isfinite(R[k])):
+                raise ValueError(f"reference(t) must be finite, got {v!r} at t={t[k]:g} s")
     else:
-        a = np.asarray(reference, dtype=float)
+        a = _sample(reference, "reference")
+        if a.size == 0:
+            raise ValueError("reference must hold at least one joint angle, got an empty array")
         if a.ndim <= 1:
             a = np.atleast_1d(a)
             m = a.size if n is None else n
             if a.size not in (1, m):
                 raise ValueError(f"reference must have shape ({m},), got {a.shape}")
+            if T * m > MAX_SAMPLES:
+                raise ValueError(f"t_end/dt = {T - 1} samples x {m} joints is too long a "
+                                 f"record (> {MAX_SAMPLES:g})")
             R = np.broadcast_to(a, (T, m)).copy()
         elif a.ndim == 2:
             m = a.shape[1] if n is None else n
@@ -206,17 +286,15 @@ def _reference(reference, t: np.ndarray, n: int | None) -> np.ndarray:
         else:
             raise ValueError(f"reference must be (n,), (T, n) or callable, got shape {a.shape}")
     if not np.all(np.isfinite(R)):
-        raise ValueError("reference contains NaN or inf")
+        raise ValueError("reference must be finite (it contains NaN or inf)")
+    if np.abs(R).max() > DIVERGENCE_LIMIT_RAD:
+        raise ValueError(f"reference must stay within +-{DIVERGENCE_LIMIT_RAD:g} rad (beyond "
+                         f"it the engine declares divergence), got up to {np.abs(R).max():.3g}")
     return R
 
 
 def _per_joint(name: str, v, n: int) -> np.ndarray:
-    a = np.asarray(v, dtype=float)
-    if a.ndim == 0:
-        a = np.full(n, float(a))
-    if a.shape != (n,):
-        raise ValueError(f"{name} must be a scalar or shape ({n},), got {a.shape}")
-    return a
+    return per_joint(name, v, n)
 
 
 def simulate(
@@ -268,11 +346,17 @@ def simulate(
     """
     dt = _positive_float("dt", dt)
     t_end = _positive_float("t_end", t_end)
+    if not t_end / dt <= MAX_SAMPLES:
+        raise ValueError(f"t_end/dt = {t_end / dt:.3g} samples is too long a record "
+                         f"(> {MAX_SAMPLES:g})")
     N = int(round(t_end / dt))
     if N < 1:
         raise ValueError(f"t_end must be at least one sample (dt={dt:g}), got {t_end!r}")
-    if N > 20_000_000:
-        raise ValueError(f"t_end/dt = {N} samples is too long a record (> 2e7)")
+    if N > MAX_SAMPLES:
+        raise ValueError(f"t_end/dt = {N} samples is too long a record (> {MAX_SAMPLES:g})")
+    controller_protocol("controller", controller)
+    if feedforward is not None:
+        controller_protocol("feedforward", feedforward)
     t = np.arange(N + 1) * dt
     T = N + 1
 
@@ -280,8 +364,9 @@ def simulate(
     n = None if isinstance(pl, DCMotor) else len(pl)
     R = _reference(reference, t, n)
     n = R.shape[1]
-    if T * n > 20_000_000:
-        raise ValueError(f"t_end/dt = {N} samples x {n} joints is too long a record (> 2e7)")
+    if T * n > MAX_SAMPLES:
+        raise ValueError(f"t_end/dt = {N} samples x {n} joints is too long a record "
+                         f"(> {MAX_SAMPLES:g})")
     motors = [pl] * n if isinstance(pl, DCMotor) else pl
 
     # exact ZOH per distinct motor, assembled block-diagonally on the flat state
@@ -302,11 +387,8 @@ def simulate(
 
     # load torque per sample
     D = np.zeros((T, n))
-    for j, ld in enumerate(loads):
-        if not isinstance(ld, LoadStep):
-            raise TypeError(f"loads[{j}] must be a LoadStep, got {type(ld).__name__}")
-        if ld.joint is not None and not (0 <= ld.joint < n):
-            raise ValueError(f"loads[{j}].joint must be in 0..{n - 1} or None, got {ld.joint}")
+    loads = check_loads(loads, n)
+    for ld in loads:
         k0 = int(math.ceil(ld.time / dt - 1e-9))
         if k0 < T:
             if ld.joint is None:
@@ -317,15 +399,14 @@ def simulate(
 
     ulim = None
     if u_limit is not None:
-        ulim = _per_joint("u_limit", u_limit, n)
-        if not np.all(np.isfinite(ulim)) or np.any(ulim <= 0):
-            raise ValueError(f"u_limit must be finite and > 0, got {u_limit!r}")
+        ulim = per_joint("u_limit", u_limit, n, positive=True)
         nlim = -ulim
     x = np.zeros(3 * n)
     if theta0 is not None:
-        th0 = _per_joint("theta0", theta0, n)
-        if not np.all(np.isfinite(th0)):
-            raise ValueError("theta0 contains NaN or inf")
+        th0 = per_joint("theta0", theta0, n)
+        if np.abs(th0).max() > DIVERGENCE_LIMIT_RAD:
+            raise ValueError(f"theta0 must be within +-{DIVERGENCE_LIMIT_RAD:g} rad, "
+                             f"got {theta0!r}")
         x[1::3] = th0
 
     X = np.empty((T, 3 * n))
@@ -350,7 +431,11 @@ def simulate(
         y = x[1::3].copy()
         u = step(R[k], y, dt)
         if type(u) is not np.ndarray or u.shape != (n,) or u.dtype != np.float64:
-            u = np.asarray(u, dtype=float)
+            try:
+                u = np.asarray(u, dtype=float)
+            except (TypeError, ValueError):
+                raise TypeError(f"controller.step must return volts, a float array ({n},); "
+                                f"got {u!r}") from None
             if u.shape != (n,):
                 if u.size != 1:
                     raise ValueError(f"controller.step must return shape ({n},), got {u.shape}")
@@ -362,7 +447,12 @@ def simulate(
                     arr = extra[key] = np.full((T, n), np.nan)
                 arr[k] = val
         if feedforward is not None:
-            uff = np.broadcast_to(np.asarray(feedforward.step(D[k].copy(), dt), dtype=float), (n,))
+            uff = _sample(feedforward.step(D[k].copy(), dt), "feedforward.step(d, dt)")
+            if uff.shape != (n,):
+                if uff.size != 1:
+                    raise ValueError(f"feedforward.step must return shape ({n},), "
+                                     f"got {uff.shape}")
+                uff = np.full(n, float(uff.reshape(-1)[0]))
             UFF[k] = uff
             u = u + uff
         if ulim is not None:

@@ -35,11 +35,10 @@ reference is a set point (a step): its derivatives are taken as zero.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from .motor import DCMotor
+from .checks import check_dt, joint_signal, real_array, real_scalar
+from .motor import DCMotor, motor_sequence
 
 __all__ = ["JointSMCModel", "joint_model", "SlidingModeController"]
 
@@ -61,7 +60,8 @@ class JointSMCModel:
 
     def __init__(self, order: int, b: float, c, dropped=()):
         self.order, self.b = int(order), float(b)
-        self.c, self.dropped = np.asarray(c, dtype=float), tuple(dropped)
+        self.c, self.dropped = np.array(c, dtype=float), tuple(dropped)
+        self.c.flags.writeable = False
 
 
 def joint_model(motor: DCMotor, lam: float, fast_factor: float = 10.0) -> JointSMCModel:
@@ -72,6 +72,8 @@ def joint_model(motor: DCMotor, lam: float, fast_factor: float = 10.0) -> JointS
     """
     if not isinstance(motor, DCMotor):
         raise TypeError(f"motor must be a DCMotor, got {type(motor).__name__}")
+    lam = real_scalar("lam", lam, positive=True, unit="rad/s")
+    fast_factor = real_scalar("fast_factor", fast_factor, positive=True)
     d2, d1, d0 = (float(v) for v in motor.tf().den[0][0][:3])  # d2 s^3 + d1 s^2 + d0 s
     k = float(motor.tf().num[0][0][-1])
     poles = np.roots([d2, d1, d0])
@@ -91,10 +93,7 @@ def joint_model(motor: DCMotor, lam: float, fast_factor: float = 10.0) -> JointS
 
 
 def _check_positive(name: str, value) -> float:
-    v = float(value)
-    if not (math.isfinite(v) and v > 0):
-        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
-    return v
+    return real_scalar(name, value, positive=True)
 
 
 class SlidingModeController:
@@ -121,15 +120,16 @@ class SlidingModeController:
 
     def __init__(self, motors, lam=40.0, K=5000.0, phi=100.0, *, tau=2e-3, fast_factor=10.0,
                  u_limit=None):
-        motors = (motors,) if isinstance(motors, DCMotor) else tuple(motors)
-        if not motors:
-            raise ValueError("motors must hold at least one DCMotor")
+        motors = tuple(motor_sequence(motors))
         n = len(motors)
 
         def per_joint(name, v):
-            a = np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
-            for x in a:
-                _check_positive(name, x)
+            a = real_array(name, v, positive=True)
+            if a.ndim == 0 or a.shape == (1,):
+                return np.full(n, float(a.reshape(-1)[0]))
+            if a.shape != (n,):
+                raise ValueError(f"{name} must be a scalar or have shape ({n},) (one per "
+                                 f"motor), got shape {a.shape}")
             return a
 
         self.lam, self.K, self.phi = per_joint("lam", lam), per_joint("K", K), per_joint("phi", phi)
@@ -147,12 +147,18 @@ class SlidingModeController:
             self._w[j, : m.order] = sigma
             for k in range(1, m.order):
                 self._g[j, k - 1] = m.c[k - 1] - sigma[k - 1]
+        if not (np.isfinite(self._g).all() and np.isfinite(self._w).all()
+                and np.isfinite(self._b).all() and np.all(self._b != 0)):
+            raise ValueError(f"lam = {self.lam} (with fast_factor {self.fast_factor}) gives a "
+                             "sliding surface whose coefficients overflow: choose a smaller lam")
         self.n = n
         self.reset(n)
 
     def reset(self, n: int) -> None:
         """Clear the differentiator state (``n`` must equal the number of motors)."""
-        if int(n) != self.n:
+        from .checks import positive_int
+
+        if positive_int("n", n) != self.n:
             raise ValueError(f"this controller was designed for {self.n} joints, got n={n}")
         self._y_prev = None
         self._v = np.zeros(self.n)
@@ -161,11 +167,9 @@ class SlidingModeController:
 
     def step(self, r, y, dt):
         """One sample: set point ``r`` and angle ``y`` (rad, (n,)), ``dt`` (s) -> volts (n,)."""
-        r = np.asarray(r, dtype=float)
-        y = np.asarray(y, dtype=float)
-        if np.isnan(r).any() or np.isnan(y).any():
-            raise ValueError("SlidingModeController.step: r or y contains NaN")
-        dt = _check_positive("dt", dt)
+        dt = check_dt(dt)
+        r = joint_signal("r", r, self.n)
+        y = joint_signal("y", y, self.n)
         if self._y_prev is None:
             self._y_prev = y.copy()
         alpha = dt / (self.tau + dt)
@@ -177,6 +181,9 @@ class SlidingModeController:
         self._s = s
         reach = self.K * np.clip(s / self.phi, -1.0, 1.0)
         u = (self._g[:, 0] * v + self._g[:, 1] * a + reach) / self._b
+        if not (np.isfinite(u).all() and np.isfinite(s).all()):
+            raise ValueError("r or y is too large (or K too large): the sliding-mode voltage "
+                             "overflows")
         if self.u_limit is not None:
             u = np.clip(u, -self.u_limit, self.u_limit)
         return u

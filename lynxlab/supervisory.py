@@ -51,10 +51,12 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import numpy as np
 
 from lynxlab import thesis
+from lynxlab.checks import check_dt, joint_signal, positive_int, real_scalar
 
 __all__ = [
     "INPUT_TERMS", "OUTPUTS", "OUTPUT_TERMS", "RULE_TABLES", "rule_table",
@@ -68,11 +70,12 @@ INPUT_TERMS = tuple(thesis.TERMS7)
 #: The three tuner outputs, in PID order (the thesis prints K'p, K'd, K'i in Table C.3).
 OUTPUTS = ("Kp", "Ki", "Kd")
 #: Terms of each output (Fig. 5.4): sigmoids S/B for K'p and K'd, triangles S/M/B for K'i.
-OUTPUT_TERMS = {"Kp": ("S", "B"), "Ki": ("S", "M", "B"), "Kd": ("S", "B")}
-#: Output name -> the thesis's rule table (e, de) -> term.
-RULE_TABLES = {"Kp": thesis.TABLE_5_1, "Ki": thesis.TABLE_5_3, "Kd": thesis.TABLE_5_2}
+OUTPUT_TERMS = MappingProxyType({"Kp": ("S", "B"), "Ki": ("S", "M", "B"), "Kd": ("S", "B")})
+#: Output name -> the thesis's rule table (e, de) -> term (read-only).
+RULE_TABLES = MappingProxyType(
+    {"Kp": thesis.TABLE_5_1, "Ki": thesis.TABLE_5_3, "Kd": thesis.TABLE_5_2})
 #: Which thesis table holds each output (for display).
-TABLE_NAMES = {"Kp": "Table 5.1", "Ki": "Table 5.3", "Kd": "Table 5.2"}
+TABLE_NAMES = MappingProxyType({"Kp": "Table 5.1", "Ki": "Table 5.3", "Kd": "Table 5.2"})
 
 #: Default slope of the S/B sigmoids (per unit of the [0, 1] universe).
 DEFAULT_SLOPE = 15.0
@@ -95,15 +98,25 @@ def rule_table(tables=None) -> dict:
     base raises :class:`SupervisorError`.
     """
     tables = RULE_TABLES if tables is None else tables
+    if not hasattr(tables, "keys") or not hasattr(tables, "__getitem__"):
+        raise TypeError(f"tables must be a mapping output name -> {{(e, de): term}}, "
+                        f"got {type(tables).__name__}")
     missing = [k for k in OUTPUTS if k not in tables]
     if missing:
         raise SupervisorError(f"tables: missing rule table(s) for {missing}; need {OUTPUTS}")
     cells = set()
     for name in OUTPUTS:
         tab = tables[name]
+        if not hasattr(tab, "items"):
+            raise TypeError(f"tables[{name!r}] must be a mapping (e, de) -> term, "
+                            f"got {type(tab).__name__}")
         if not tab:
             raise SupervisorError(f"tables[{name!r}]: empty rule base")
-        for (e, de), term in tab.items():
+        for cell, term in tab.items():
+            if not (isinstance(cell, tuple) and len(cell) == 2):
+                raise SupervisorError(f"tables[{name!r}]: keys must be (e, de) term pairs, "
+                                      f"got {cell!r}")
+            e, de = cell
             if e not in INPUT_TERMS or de not in INPUT_TERMS:
                 raise SupervisorError(
                     f"tables[{name!r}]: unknown input term in cell {(e, de)}; "
@@ -146,11 +159,11 @@ def check_table_c3() -> list[dict]:
 #: The three rules the thesis writes out in the text (eqs. 5.8-5.10) as
 #: (e, de) -> (Kp, Ki, Kd) -- read from the equations, not from the tables.
 #: Added here (not in lynxlab.thesis) because it is prose turned into a rule, by H-fsc.
-TEXT_RULES = {
+TEXT_RULES = MappingProxyType({
     "eq. 5.8": (("PB", "ZE"), ("B", "S", "S")),
     "eq. 5.9": (("ZE", "NB"), ("S", "B", "B")),
     "eq. 5.10": (("ZE", "ZE"), ("B", "M", "S")),
-}
+})
 
 
 def text_rules_check() -> list[dict]:
@@ -184,8 +197,8 @@ def output_terms(name: str, slope: float = DEFAULT_SLOPE):
     """
     from lynxlab.fuzzy.membership import Term
 
-    slope = float(slope)
-    if not np.isfinite(slope) or slope <= 0:
+    slope = real_scalar("slope", slope)
+    if slope <= 0:
         raise SupervisorError(f"slope must be a finite number > 0, got {slope}")
     if name in ("Kp", "Kd"):
         return (Term("S", "sigmf", (-slope, 0.5)), Term("B", "sigmf", (slope, 0.5)))
@@ -212,17 +225,34 @@ class GainRange:
     name: str = field(default="K", compare=False)
 
     def __post_init__(self):
-        lo = np.asarray(self.Kmin, dtype=float)
-        hi = np.asarray(self.Kmax, dtype=float)
+        arrs = []
+        for label, v in (("Kmin", self.Kmin), ("Kmax", self.Kmax)):
+            if v is None or isinstance(v, (str, bytes)):
+                raise TypeError(f"{self.name} range: {label} must be a number or an array, "
+                                f"got {v!r}")
+            try:
+                arrs.append(np.array(v, dtype=float))  # a copy
+            except (TypeError, ValueError):
+                raise TypeError(f"{self.name} range: {label} must be a number or an array, "
+                                f"got {v!r}") from None
+        lo, hi = arrs
         for label, v in (("Kmin", lo), ("Kmax", hi)):
+            if v.ndim > 1:
+                raise SupervisorError(f"{self.name} range: {label} must be a scalar or (n,), "
+                                      f"got shape {v.shape}")
             if not np.all(np.isfinite(v)):
                 raise SupervisorError(f"{self.name} range: {label} must be finite, got {v}")
             if np.any(v < 0):
                 raise SupervisorError(f"{self.name} range: {label} must be >= 0, got {v}")
+        if lo.ndim and hi.ndim and lo.shape != hi.shape:
+            raise SupervisorError(f"{self.name} range: Kmin and Kmax must have the same shape, "
+                                  f"got {lo.shape} and {hi.shape}")
         if np.any(lo > hi):
             raise SupervisorError(
                 f"{self.name} range: needs Kmin <= Kmax, got Kmin={lo}, Kmax={hi}"
             )
+        lo.flags.writeable = False
+        hi.flags.writeable = False
         object.__setattr__(self, "Kmin", lo)
         object.__setattr__(self, "Kmax", hi)
 
@@ -247,11 +277,13 @@ def gain_ranges_around(Kp, Ki, Kd, spread=0.5) -> dict:
     spreads = spread if isinstance(spread, dict) else dict.fromkeys(OUTPUTS, spread)
     out = {}
     for k in OUTPUTS:
-        s = float(spreads.get(k, 0.5))
-        if not (np.isfinite(s) and 0.0 <= s <= 1.0):
+        s = real_scalar(f"spread[{k!r}]", spreads.get(k, 0.5))
+        if not 0.0 <= s <= 1.0:
             raise SupervisorError(f"spread[{k!r}] must be in [0, 1], got {s}")
-        g = np.asarray(gains[k], dtype=float)
-        if not np.all(np.isfinite(g)) or np.any(g < 0):
+        from lynxlab.checks import real_array
+
+        g = real_array(k, gains[k])
+        if np.any(g < 0):
             raise SupervisorError(f"{k} must be finite and >= 0, got {g}")
         out[k] = GainRange(g * (1.0 - s), g * (1.0 + s), name=k)
     return out
@@ -299,10 +331,13 @@ class FuzzySupervisor:
         from lynxlab.fuzzy.inference import MamdaniSystem, Rule
         from lynxlab.fuzzy.membership import Variable
 
-        if form not in ("mimo", "miso"):
+        if not isinstance(form, str) or form not in ("mimo", "miso"):
             raise SupervisorError(f"form must be 'mimo' or 'miso', got {form!r}")
+        if not isinstance(rescale, (bool, np.bool_)):
+            raise TypeError(f"rescale must be True or False, got {rescale!r}")
+        resolution = positive_int("resolution", resolution, minimum=3, maximum=1_000_000)
         self.form = form
-        self.slope = float(slope)
+        self.slope = real_scalar("slope", slope)
         self.rescale = bool(rescale)
         self.table = rule_table(tables)
         terms_in = input_terms()
@@ -320,6 +355,21 @@ class FuzzySupervisor:
                 for i in range(3)
             )
         self._lo, self._hi = self._extremes(resolution, defuzz)
+        self._lo.flags.writeable = False
+        self._hi.flags.writeable = False
+        self.__dict__["_frozen"] = True
+
+    def __setattr__(self, name, value):
+        # a supervisor is shared (default_supervisor, its tabulated fast path): once
+        # built it cannot change -- build a new one with other arguments instead
+        if self.__dict__.get("_frozen"):
+            raise AttributeError(
+                f"FuzzySupervisor is immutable: cannot set {name!r} (build a new "
+                f"FuzzySupervisor(..., {name}=...) instead)")
+        object.__setattr__(self, name, value)
+
+    def __delattr__(self, name):
+        raise AttributeError(f"FuzzySupervisor is immutable: cannot delete {name!r}")
 
     def _extremes(self, resolution, method):
         """Centroid when only the lowest (S) / only the highest (B) term fires fully."""
@@ -343,8 +393,8 @@ class FuzzySupervisor:
 
     def normalise_inputs(self, e_n, de_n):
         """Clip normalised inputs to the universe [-1, 1]; NaN raises ValueError."""
-        e_n = np.asarray(e_n, dtype=float)
-        de_n = np.asarray(de_n, dtype=float)
+        e_n = _float_input("e_n", e_n)
+        de_n = _float_input("de_n", de_n)
         if np.isnan(e_n).any() or np.isnan(de_n).any():
             raise SupervisorError("supervisor inputs e_n / de_n contain NaN")
         return np.clip(e_n, -1.0, 1.0), np.clip(de_n, -1.0, 1.0)
@@ -375,6 +425,7 @@ class FuzzySupervisor:
 
     def lookup(self, k: int = 16) -> SupervisorTable:
         """The fast path: this supervisor tabulated on a term-aligned grid (cached per ``k``)."""
+        k = positive_int("k", k, minimum=2, maximum=512)
         cache = self.__dict__.setdefault("_tables", {})
         if k not in cache:
             cache[k] = SupervisorTable(self, k)
@@ -412,6 +463,12 @@ class FuzzySupervisor:
 
     def gains(self, e_n, de_n, ranges: dict) -> dict:
         """PID gains by eqs. (5.3)-(5.5) for normalised inputs and ``ranges``."""
+        if not hasattr(ranges, "__getitem__") or isinstance(ranges, (str, bytes)):
+            raise TypeError(f"ranges must be a mapping 'Kp'/'Ki'/'Kd' -> GainRange, "
+                            f"got {ranges!r}")
+        missing = [k for k in OUTPUTS if k not in ranges]
+        if missing:
+            raise SupervisorError(f"ranges: missing {missing}; need {OUTPUTS}")
         k = self.evaluate(e_n, de_n)
         return {name: _as_range(ranges[name], name).gain(k[i]) for i, name in enumerate(OUTPUTS)}
 
@@ -438,6 +495,16 @@ def default_supervisor() -> FuzzySupervisor:
     (and its tabulated fast path).
     """
     return FuzzySupervisor()
+
+
+def _float_input(name, value) -> np.ndarray:
+    if value is None or isinstance(value, (str, bytes)):
+        raise TypeError(f"{name} must be a real number or an array of reals, got {value!r}")
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a real number or an array of reals, "
+                        f"got {value!r}") from None
 
 
 def _mimo_rules(table):
@@ -467,7 +534,11 @@ class SupervisorTable:
     """
 
     def __init__(self, supervisor: FuzzySupervisor, k: int = 16, chunk: int = 500):
-        k = int(k)
+        if not isinstance(supervisor, FuzzySupervisor):
+            raise TypeError(f"supervisor must be a FuzzySupervisor, "
+                            f"got {type(supervisor).__name__}")
+        k = positive_int("k", k, minimum=2, maximum=512)
+        chunk = positive_int("chunk", chunk)
         if k < 2 or k % 2:
             raise SupervisorError(f"k must be an even integer >= 2, got {k}")
         self.supervisor, self.k = supervisor, k
@@ -480,8 +551,10 @@ class SupervisorTable:
             out = supervisor.evaluate(fe[a:a + chunk], fd[a:a + chunk])
             for i in range(3):
                 vals[i, a:a + chunk] = out[i]
+        g.flags.writeable = False
         self.grid = g
         self.values = vals.reshape(3, n, n)
+        self.values.flags.writeable = False
         self._n = n
         # diagonal choice per square: True = main diagonal (fx = fy)
         q = (np.arange(n - 1) % k) < (k // 2)
@@ -515,8 +588,8 @@ class SupervisorTable:
 
         Hot path: one gather of the triangle's plane and a dot product.
         """
-        e_n = np.asarray(e_n, dtype=float)
-        de_n = np.asarray(de_n, dtype=float)
+        e_n = _float_input("e_n", e_n)
+        de_n = _float_input("de_n", de_n)
         if e_n.shape != de_n.shape:
             e_n, de_n = np.broadcast_arrays(e_n, de_n)
         shape = e_n.shape
@@ -615,11 +688,23 @@ class FuzzySupervisoryPID:
             raise TypeError(f"supervisor must be a FuzzySupervisor, got {type(supervisor)}")
         self.e_max = self._scale(e_max, "e_max")
         self.de_max = self._scale(de_max, "de_max")
-        tau_de = float(tau_de)
-        if not (np.isfinite(tau_de) and tau_de > 0):
+        tau_de = real_scalar("tau_de", tau_de)
+        if not tau_de > 0:
             raise SupervisorError(f"tau_de must be a finite number > 0 s, got {tau_de}")
         self.tau_de = tau_de
-        self.fast = None if fast is None else int(fast)
+        self.fast = None if fast is None else positive_int("fast", fast, minimum=2, maximum=512)
+        if self.fast is not None and self.fast % 2:
+            raise SupervisorError(f"fast must be None or an even integer >= 2 (the table's k), "
+                                  f"got {fast!r}")
+        from lynxlab.pid import PID
+
+        allowed = {"Tf", "u_limit", "antiwindup", "Tt"}
+        unknown = sorted(set(pid_kwargs) - allowed)
+        if unknown:
+            raise TypeError(f"unexpected keyword argument(s) {unknown}; PID options are "
+                            f"{sorted(allowed)}")
+        g = self._mid_gains()
+        PID(g["Kp"], g["Ki"], g["Kd"], **pid_kwargs)  # validates Tf, u_limit, ... now
         if evaluator is not None:
             if not callable(evaluator):
                 raise TypeError(f"evaluator must be callable, got {type(evaluator).__name__}")
@@ -637,9 +722,16 @@ class FuzzySupervisoryPID:
             if value != "auto":
                 raise SupervisorError(f"{name} must be a positive number or 'auto', got {value!r}")
             return None
-        v = np.asarray(value, dtype=float)
-        if not np.all(np.isfinite(v)) or np.any(v <= 0):
-            raise SupervisorError(f"{name} must be finite and > 0, got {v}")
+        if value is None:
+            raise TypeError(f"{name} must be a positive number, an array or 'auto', got None")
+        try:
+            v = np.array(value, dtype=float)  # a copy
+        except (TypeError, ValueError):
+            raise TypeError(f"{name} must be a positive number, an array or 'auto', "
+                            f"got {value!r}") from None
+        if v.ndim > 1 or not np.all(np.isfinite(v)) or np.any(v <= 0):
+            raise SupervisorError(f"{name} must be finite and > 0 (scalar or (n,)), got {v}")
+        v.flags.writeable = False
         return v
 
     def _mid_gains(self):
@@ -649,9 +741,11 @@ class FuzzySupervisoryPID:
         """Clear all state for ``n`` joints."""
         from lynxlab.pid import PID
 
-        n = int(n)
-        if n < 1:
-            raise ValueError(f"n must be >= 1, got {n}")
+        n = positive_int("n", n)
+        for name, v in (("e_max", self.e_max), ("de_max", self.de_max)):
+            if v is not None and v.ndim == 1 and v.size not in (1, n):
+                raise ValueError(f"{name} has {v.size} entries but the controller was reset "
+                                 f"for n={n}")
         g = self._mid_gains()
         self._pid = PID(g["Kp"], g["Ki"], g["Kd"], **self.pid_kwargs)
         self._pid.reset(n)
@@ -673,9 +767,12 @@ class FuzzySupervisoryPID:
         """One sample: supervisor -> gains (eqs. 5.1-5.5) -> ``PID.step_gains``."""
         if self._pid is None:
             raise RuntimeError("call reset(n) before step()")
-        r = np.asarray(r, dtype=float)
-        y = np.asarray(y, dtype=float)
+        dt = check_dt(dt)
+        r = joint_signal("r", r, self._n)
+        y = joint_signal("y", y, self._n)
         e = r - y  # eq. (5.1)
+        if not np.isfinite(e).all():
+            raise ValueError("r - y must be finite, got an overflow")
         if self._emax is None:
             self._emax = np.maximum(np.abs(e), 1e-6) * np.ones(self._n)
         if self._demax is None:
@@ -689,4 +786,4 @@ class FuzzySupervisoryPID:
     def telemetry(self) -> dict:
         """The gains used at the last step: ``{"Kp", "Ki", "Kd"}`` each (n,)."""
         G = self._G
-        return {"Kp": G[0], "Ki": G[1], "Kd": G[2]}
+        return {"Kp": G[0].copy(), "Ki": G[1].copy(), "Kd": G[2].copy()}

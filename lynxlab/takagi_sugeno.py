@@ -25,6 +25,8 @@ No-fire policy: where no rule fires, the output is the Mamdani system's
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = ["SugenoSystem", "term_peak", "sugeno_flc"]
@@ -32,10 +34,22 @@ __all__ = ["SugenoSystem", "term_peak", "sugeno_flc"]
 
 def term_peak(term, lo: float, hi: float, samples: int = 20001) -> float:
     """Mean of the points of ``[lo, hi]`` where ``term`` is largest (its "peak")."""
+    from .checks import positive_int, real_scalar
+
+    if not callable(term):
+        raise TypeError(f"term must be a Term (callable), got {type(term).__name__}")
+    lo, hi = real_scalar("lo", lo), real_scalar("hi", hi)
+    if not lo < hi:
+        raise ValueError(f"term_peak needs lo < hi, got [{lo}, {hi}]")
+    samples = positive_int("samples", samples, minimum=2, maximum=10_000_000)
     x = np.linspace(lo, hi, samples)
     mu = np.asarray(term(x), dtype=float)
     top = mu >= mu.max() - 1e-12
-    return float(x[top].mean())
+    with np.errstate(over="ignore"):
+        peak = float(x[top].mean())
+    if not math.isfinite(peak):
+        raise ValueError(f"lo, hi = {lo!r}, {hi!r}: the span is too large to average")
+    return peak
 
 
 class SugenoSystem:
@@ -52,12 +66,24 @@ class SugenoSystem:
     """
 
     def __init__(self, mamdani, constants=None):
+        from .fuzzy.inference import MamdaniSystem
+
+        if not isinstance(mamdani, MamdaniSystem):
+            raise TypeError(f"mamdani must be a MamdaniSystem, got {type(mamdani).__name__}")
         self.mamdani = mamdani
         if constants is None:
             constants = [[term_peak(t, o.lo, o.hi) for t in o.terms] for o in mamdani.outputs]
         consts = []
+        if len(constants) != len(mamdani.outputs):
+            raise ValueError(f"constants must give one sequence per output "
+                             f"({len(mamdani.outputs)}), got {len(constants)}")
         for o, c in zip(mamdani.outputs, constants, strict=True):
-            c = np.asarray(c, dtype=float)
+            try:
+                c = np.array(c, dtype=float)
+            except (TypeError, ValueError):
+                raise TypeError(f"constants for output {o.name!r} must be numbers, "
+                                f"got {c!r}") from None
+            c.flags.writeable = False
             if c.shape != (len(o.terms),):
                 raise ValueError(f"constants for output {o.name!r} must have one value per "
                                  f"term ({len(o.terms)}), got shape {c.shape}")
@@ -89,15 +115,20 @@ class SugenoSystem:
         """Rule firing strengths, shape ``(..., n_rules)``.
 
         The last result is kept: a controller asks first whether any rule fired
-        and then for the output, at the same inputs, and pays for one firing.
+        and then for the output, at the same inputs, and pays for one firing.  The
+        array returned is read-only (it is that kept result).
         """
-        xs = [np.array(xi, dtype=float) for xi in x]
+        try:
+            xs = [np.array(xi, dtype=float) for xi in x]
+        except (TypeError, ValueError):
+            raise TypeError(f"inputs must be real numbers or arrays of reals, got {x!r}") from None
         last = self._last
         if last is not None and len(last[0]) == len(xs) and all(
                 a.shape == b.shape and np.array_equal(a, b)
                 for a, b in zip(last[0], xs, strict=True)):
             return last[1]
-        w = self.mamdani.firing(*xs)
+        w = np.array(self.mamdani.firing(*xs), dtype=float)
+        w.flags.writeable = False
         self._last = (xs, w)
         return w
 

@@ -63,11 +63,11 @@ TABLE_6_1 = (
 #: degrees). a4 is printed as "6" without a unit; we read it as 6 cm like the rest.
 TABLE_6_2 = (
     # (link, a [cm], alpha [deg], d [cm])   theta_i is the joint variable
-    {"link": 1, "a_cm": 0.0, "alpha_deg": 90.0, "d_cm": 8.0},
-    {"link": 2, "a_cm": 12.0, "alpha_deg": 0.0, "d_cm": 0.0},
-    {"link": 3, "a_cm": 12.0, "alpha_deg": 0.0, "d_cm": 0.0},
-    {"link": 4, "a_cm": 6.0, "alpha_deg": -90.0, "d_cm": 0.0},
-    {"link": 5, "a_cm": 0.0, "alpha_deg": 0.0, "d_cm": 6.0},
+    _frozen({"link": 1, "a_cm": 0.0, "alpha_deg": 90.0, "d_cm": 8.0}),
+    _frozen({"link": 2, "a_cm": 12.0, "alpha_deg": 0.0, "d_cm": 0.0}),
+    _frozen({"link": 3, "a_cm": 12.0, "alpha_deg": 0.0, "d_cm": 0.0}),
+    _frozen({"link": 4, "a_cm": 6.0, "alpha_deg": -90.0, "d_cm": 0.0}),
+    _frozen({"link": 5, "a_cm": 0.0, "alpha_deg": 0.0, "d_cm": 6.0}),
 )
 
 #: Chapter 6 -- the test move: home pose and desired joint angles, degrees.

@@ -21,20 +21,27 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checks import real_array, real_scalar
+
+
+def _frozen_array(a):
+    a = np.array(a, dtype=float)
+    a.flags.writeable = False
+    return a
+
+
 # Coefficients of the normalised blend s(tau) = sum c_k tau^k, k = 0..5, and its peak
 # velocity factor max ds/dtau (reached at tau = 1/2 for both).
 _BLENDS = {
-    "cubic": (np.array([0.0, 0.0, 3.0, -2.0, 0.0, 0.0]), 1.5),
-    "quintic": (np.array([0.0, 0.0, 0.0, 10.0, -15.0, 6.0]), 1.875),
+    "cubic": (_frozen_array([0.0, 0.0, 3.0, -2.0, 0.0, 0.0]), 1.5),
+    "quintic": (_frozen_array([0.0, 0.0, 0.0, 10.0, -15.0, 6.0]), 1.875),
 }
 
 
 def _as_angles(value, name: str) -> np.ndarray:
-    arr = np.atleast_1d(np.asarray(value, dtype=float))
-    if arr.ndim != 1:
-        raise ValueError(f"{name} must be a 1-D array of joint angles, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite (no NaN or inf), got {arr}")
+    """A read-only copy of ``value`` as a non-empty 1-D array of finite angles."""
+    arr = np.atleast_1d(real_array(name, value, ndim=(0, 1), nonempty=True))
+    arr.flags.writeable = False
     return arr
 
 
@@ -65,11 +72,9 @@ class JointTrajectory:
         qf = _as_angles(self.qf, "qf")
         if q0.shape != qf.shape:
             raise ValueError(f"q0 and qf must have the same shape, got {q0.shape} and {qf.shape}")
-        if not (np.isfinite(self.T) and self.T > 0):
-            raise ValueError(f"T (duration) must be finite and > 0 s, got {self.T!r}")
-        if not np.isfinite(self.t0):
-            raise ValueError(f"t0 must be finite, got {self.t0!r}")
-        if self.kind not in _BLENDS:
+        real_scalar("T (duration)", self.T, positive=True, unit="s")
+        real_scalar("t0", self.t0, unit="s")
+        if not isinstance(self.kind, str) or self.kind not in _BLENDS:
             raise ValueError(f"kind must be one of {sorted(_BLENDS)}, got {self.kind!r}")
         object.__setattr__(self, "q0", q0)
         object.__setattr__(self, "qf", qf)
@@ -82,9 +87,7 @@ class JointTrajectory:
         return self.q0.size
 
     def _tau(self, t):
-        t = np.asarray(t, dtype=float)
-        if not np.all(np.isfinite(t)):
-            raise ValueError("t must be finite")
+        t = real_array("t", t)
         tau = (t - self.t0) / self.T
         return np.clip(tau, 0.0, 1.0), (tau > 0.0) & (tau < 1.0)
 
@@ -117,7 +120,7 @@ class JointTrajectory:
 
     def __call__(self, t: float) -> np.ndarray:
         """Reference for :func:`lynxlab.simulate.simulate`: joint angles at one time."""
-        return self.position(float(t))
+        return self.position(real_scalar("t", t, unit="s"))
 
 
 def cubic(q0, qf, T: float, t0: float = 0.0) -> JointTrajectory:

@@ -45,6 +45,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .checks import MAX_SAMPLES, positive_int, real_array, real_scalar
+
 __all__ = [
     "ManualTuning",
     "manual_tuning",
@@ -87,12 +89,14 @@ def _check_tf(G):
 
 def is_type1(G) -> bool:
     """True when ``G`` has (at least) one pole at the origin."""
+    _check_tf(G)
     den = np.asarray(G.den[0][0], dtype=float)
     return abs(den[-1]) <= 1e-12 * max(1.0, np.max(np.abs(den)))
 
 
 def zeta_from_overshoot(os_pct: float) -> float:
     """Damping ratio for a percent overshoot (inverse of eq. 3.10)."""
+    os_pct = real_scalar("os_pct", os_pct)
     if not 0 < os_pct < 100:
         raise ValueError(f"os_pct must be in (0, 100), got {os_pct!r}")
     L = math.log(os_pct / 100.0)
@@ -100,8 +104,14 @@ def zeta_from_overshoot(os_pct: float) -> float:
 
 
 def overshoot_from_zeta(zeta: float) -> float:
-    """Percent overshoot of a second-order pair, eq. (3.10)."""
-    if not 0 <= zeta < 1:
+    """Percent overshoot of a second-order pair, eq. (3.10).
+
+    ``zeta >= 1`` (critically or over-damped) gives 0; ``zeta`` must be a finite
+    number ``>= 0`` (ValueError otherwise: a negative damping has no overshoot figure,
+    it is unstable).
+    """
+    zeta = real_scalar("zeta", zeta, nonneg=True)
+    if zeta >= 1:
         return 0.0
     return 100.0 * math.exp(-zeta * math.pi / math.sqrt(1 - zeta**2))
 
@@ -121,13 +131,33 @@ def closed_loop_poles(G, Kp, Ki=0.0, Kd=0.0, *, Tf=0.0) -> np.ndarray:
 
     from lynxlab.pid import pid_tf
 
-    L = pid_tf(Kp, Ki, Kd, Tf=Tf) * _check_tf(G)
+    C = pid_tf(Kp, Ki, Kd, Tf=Tf)
+    _check_tf(G)
+    try:
+        with np.errstate(all="ignore"):
+            L = C * G
+    except (np.linalg.LinAlgError, ValueError, OverflowError):
+        raise ValueError(f"Kp, Ki, Kd = {Kp!r}, {Ki!r}, {Kd!r} are too large: the loop "
+                         "transfer function overflows") from None
     num = np.asarray(L.num[0][0], float)
     den = np.asarray(L.den[0][0], float)
     n = max(len(num), len(den))
     char = np.pad(den, (n - len(den), 0)) + np.pad(num, (n - len(num), 0))
     del control
-    return np.roots(char)
+    if not np.all(np.isfinite(char)):
+        raise ValueError(f"Kp, Ki, Kd = {Kp!r}, {Ki!r}, {Kd!r} are too large: the closed-loop "
+                         "polynomial overflows")
+    return _roots(char, f"Kp, Ki, Kd = {Kp!r}, {Ki!r}, {Kd!r}")
+
+
+def _roots(poly, what: str) -> np.ndarray:
+    """``np.roots`` with a ValueError naming ``what`` when the companion matrix overflows."""
+    try:
+        with np.errstate(all="ignore"):
+            return np.roots(poly)
+    except np.linalg.LinAlgError:
+        raise ValueError(f"{what}: too large, the characteristic polynomial's roots overflow") \
+            from None
 
 
 def _fast_step(H, T) -> np.ndarray:
@@ -160,11 +190,17 @@ def loop_step_metrics(G, Kp, Ki=0.0, Kd=0.0, *, Tf=0.0, t_end=3.0, n=3001):
     """Step metrics (overshoot %, 10-90 % rise, 2 % settling) of the continuous unity loop.
 
     Returns a dict with ``overshoot_pct``, ``rise_time``, ``settling_time``,
-    ``peak`` and ``stable``; NaN for an unstable loop.  Built on
+    ``peak`` and ``stable``; NaN for an unstable loop, and for a stable one whose
+    figures cannot be read in ``[0, t_end]`` (the response never reaches 90 %).  Built on
     ``control.step_info`` with the final value fixed at the reference (1).
+
+    ``t_end`` (s) must be a finite number > 0 and ``n`` (samples of the grid) an
+    integer >= 3; TypeError / ValueError naming the argument otherwise.
     """
     import control
 
+    t_end = real_scalar("t_end", t_end, positive=True, unit="s")
+    n = positive_int("n", n, minimum=3, maximum=MAX_SAMPLES)
     poles = closed_loop_poles(G, Kp, Ki, Kd, Tf=Tf)
     out = {"overshoot_pct": math.nan, "rise_time": math.nan, "settling_time": math.nan,
            "peak": math.nan, "stable": bool(np.all(poles.real < 0))}
@@ -172,9 +208,12 @@ def loop_step_metrics(G, Kp, Ki=0.0, Kd=0.0, *, Tf=0.0, t_end=3.0, n=3001):
         return out
     T = np.linspace(0.0, t_end, n)
     y = _fast_step(closed_loop(G, Kp, Ki, Kd, Tf=Tf), T)
-    if np.max(y) < 0.9:
+    if not np.all(np.isfinite(y)) or np.max(y) < 0.9:
         return out
-    info = control.step_info(y, T, yfinal=1.0)
+    try:
+        info = control.step_info(y, T, yfinal=1.0)
+    except IndexError:  # a crossing not on the grid (t_end far too short)
+        return out
     out.update(overshoot_pct=float(info["Overshoot"]), rise_time=float(info["RiseTime"]),
                settling_time=float(info["SettlingTime"]), peak=float(info["Peak"]))
     return out
@@ -227,12 +266,18 @@ def manual_tuning(G, *, os_max: float = 5.0, tr_target: float = 0.0, kp_start: f
     :func:`loop_step_metrics`.
     """
     G = _check_tf(G)
-    if not os_max > 0:
-        raise ValueError(f"os_max must be > 0 (percent), got {os_max!r}")
+    os_max = real_scalar("os_max", os_max, positive=True, unit="%")
+    tr_target = real_scalar("tr_target", tr_target, nonneg=True, unit="s")
+    kp_start = real_scalar("kp_start", kp_start, positive=True)
+    kp_factor = real_scalar("kp_factor", kp_factor)
     if not kp_factor > 1:
         raise ValueError(f"kp_factor must be > 1, got {kp_factor!r}")
-    kd_grid = np.geomspace(1e-4, 10.0, 41) if kd_grid is None else np.asarray(kd_grid, float)
-    ki_grid = np.geomspace(1e-3, 10.0, 41) if ki_grid is None else np.asarray(ki_grid, float)
+    rounds = positive_int("rounds", rounds, minimum=0)
+    t_end = real_scalar("t_end", t_end, positive=True, unit="s")
+    kd_grid = (np.geomspace(1e-4, 10.0, 41) if kd_grid is None
+               else real_array("kd_grid", kd_grid, nonneg=True, ndim=1, nonempty=True))
+    ki_grid = (np.geomspace(1e-3, 10.0, 41) if ki_grid is None
+               else real_array("ki_grid", ki_grid, nonneg=True, ndim=1, nonempty=True))
     hist = []
 
     def trial(step, kp, ki, kd):
@@ -369,12 +414,19 @@ def reaction_curve(t, y, *, loop: str = "position") -> ReactionCurve:
     grid.  A response whose slope is still (nearly) maximal at the end of the
     window is treated as a ramp (integrating process): ``K = T = NaN``.
     """
-    t = np.asarray(t, float)
-    y = np.asarray(y, float).ravel()
+    t = real_array("t", t, ndim=1)
+    try:
+        y = np.asarray(y, float).ravel()
+    except (TypeError, ValueError):
+        raise TypeError(f"y must be an array of real numbers, got {y!r}") from None
+    if not isinstance(loop, str):
+        raise TypeError(f"loop must be a str, got {loop!r}")
     if t.shape != y.shape or t.size < 5:
         raise ValueError("t and y must be 1-D arrays of the same length (>= 5)")
     if not np.all(np.isfinite(y)):
         raise ValueError("y contains NaN or inf")
+    if not np.all(np.diff(t) > 0):
+        raise ValueError("t must be strictly increasing")
     dy = np.gradient(y, t)
     k = int(np.argmax(dy))
     R = float(dy[k])
@@ -410,8 +462,12 @@ def _step_samples(G, t_end=None, n=20001):
 
     if t_end is None:
         p = np.asarray(control.poles(G))
-        slow = np.min(np.abs(p[np.abs(p) > 1e-9].real)) if np.any(np.abs(p) > 1e-9) else 1.0
+        re = np.abs(p[np.abs(p) > 1e-9].real)
+        re = re[re > 0]
+        slow = np.min(re) if re.size else 1.0
         t_end = 12.0 / slow
+    else:
+        t_end = real_scalar("t_end", t_end, positive=True, unit="s")
     T = np.linspace(0.0, t_end, n)
     y = np.asarray(control.step_response(G, T).outputs).ravel()
     return T, y
@@ -554,7 +610,7 @@ def _stage(name, F_open, s_pole, zeta, K, cl_tf):
     wn = abs(s_pole)
     cl_poles = tuple(complex(p) for p in np.asarray(control.poles(cl_tf)))
     stable = all(p.real < 0 for p in cl_poles)
-    step = {"stable": stable}
+    step = {"stable": stable}  # frozen below: designs are cached and shared
     if stable:
         T = np.linspace(0, 2.0, 8001)
         y = _fast_step(cl_tf, T)
@@ -562,9 +618,12 @@ def _stage(name, F_open, s_pole, zeta, K, cl_tf):
         step.update(overshoot_pct=float(info["Overshoot"]), rise_time=float(info["RiseTime"]),
                     settling_time=float(info["SettlingTime"]), peak_time=float(info["PeakTime"]))
     dc = control.dcgain(cl_tf)
+    from types import MappingProxyType
+
     return RootLocusStage(name, complex(s_pole), float(K), float(zeta), float(wn),
                           overshoot_from_zeta(zeta), 4.0 / (zeta * wn),
-                          math.pi / abs(s_pole.imag), float(abs(1.0 - dc)), cl_poles, step)
+                          math.pi / abs(s_pole.imag), float(abs(1.0 - dc)), cl_poles,
+                          MappingProxyType(step))
 
 
 def root_locus_design(G, *, os_pct: float = 10.0, speedup: float = 1.5,
@@ -586,10 +645,9 @@ def root_locus_design(G, *, os_pct: float = 10.0, speedup: float = 1.5,
     import control
 
     G = _check_tf(G)
-    if not speedup > 0:
-        raise ValueError(f"speedup must be > 0, got {speedup!r}")
-    if not pi_zero > 0:
-        raise ValueError(f"pi_zero must be > 0, got {pi_zero!r}")
+    os_pct = real_scalar("os_pct", os_pct)
+    speedup = real_scalar("speedup", speedup, positive=True)
+    pi_zero = real_scalar("pi_zero", pi_zero, positive=True)
     zeta = zeta_from_overshoot(os_pct)
     Gf = G  # callable: G(s) evaluates the TF at complex s
     # 1 -- uncompensated
@@ -601,7 +659,8 @@ def root_locus_design(G, *, os_pct: float = 10.0, speedup: float = 1.5,
     s2 = speedup * s1
     theta_z = math.remainder(-math.pi - _angle(Gf, s2), 2 * math.pi)  # angle the zero must add
     if not 0 < theta_z < math.pi:
-        raise ValueError("a single PD zero cannot supply the angle needed at the design point")
+        raise ValueError("a single PD zero cannot supply the angle needed at the design point "
+                         f"(os_pct={os_pct:g}, speedup={speedup:g}): choose another speedup")
     zc = -s2.real + s2.imag / math.tan(theta_z)
     s = control.tf("s")
     Gpd = (s + zc) * G
@@ -629,8 +688,14 @@ def gain_effects(motor, Kp, Ki, Kd, *, factor: float = 2.0, t_end: float = 3.0):
     (rad per N*m).  A type-1 plant has no steady-state error to a reference
     step, so Table 3.1's last column is only visible under a load.
     """
+    from .motor import DCMotor
+
+    if not isinstance(motor, DCMotor):
+        raise TypeError(f"motor must be a DCMotor, got {type(motor).__name__}")
+    factor = real_scalar("factor", factor, positive=True)
+    t_end = real_scalar("t_end", t_end, positive=True, unit="s")
     G = motor.tf()
-    base = dict(Kp=float(Kp), Ki=float(Ki), Kd=float(Kd))
+    base = dict(Kp=real_scalar("Kp", Kp), Ki=real_scalar("Ki", Ki), Kd=real_scalar("Kd", Kd))
     b0 = _effects_metrics(motor, G, base, t_end)
     rows = []
     for name in ("Kp", "Ki", "Kd"):
@@ -668,7 +733,14 @@ def locus_point(F, s) -> tuple[float, float]:
     locus); ``K = 1/|F(s)|`` is the magnitude-condition gain.  Used to check
     the thesis's printed design points.
     """
+    if isinstance(s, (bool, np.bool_)) or not isinstance(
+            s, (int, float, complex, np.integer, np.floating, np.complexfloating)):
+        raise TypeError(f"s must be a complex number, got {s!r}")
+    if not (math.isfinite(complex(s).real) and math.isfinite(complex(s).imag)):
+        raise ValueError(f"s must be finite, got {s!r}")
     val = complex(_evalf(_check_tf(F), complex(s)))
+    if val == 0 or not math.isfinite(abs(val)):
+        raise ValueError(f"s = {s!r} is a zero or a pole of F: no locus gain there")
     err = math.degrees(math.remainder(np.angle(val) + math.pi, 2 * math.pi))
     return err, 1.0 / abs(val)
 
@@ -677,7 +749,10 @@ def locus_branches(F, gains) -> np.ndarray:
     """Closed-loop poles of ``1 + K F = 0`` for each ``K`` in ``gains``: (len(gains), order)."""
     num = np.asarray(_check_tf(F).num[0][0], float)
     den = np.asarray(F.den[0][0], float)
+    gains = real_array("gains", gains, ndim=(0, 1)).reshape(-1)
     n = len(den)
     num = np.pad(num, (n - len(num), 0))
-    out = np.array([np.sort_complex(np.roots(den + k * num)) for k in gains])
+    if not np.all(np.isfinite(np.abs(gains).max(initial=0.0) * num)):
+        raise ValueError("gains are too large: the characteristic polynomial overflows")
+    out = np.array([np.sort_complex(_roots(den + k * num, f"gains ({k!r})")) for k in gains])
     return out

@@ -94,3 +94,19 @@ def test_bad_input():
         LoadFeedforward(["motor"])
     with pytest.raises(ValueError, match="Kp"):
         gcd_tf(THESIS_MOTOR, math.nan, 1.0, 1.0)
+
+
+# --- hardening issue -------------------------------------------------------------------
+def test_load_feedforward_refuses_a_misshaped_load_and_copies_its_input():
+    ff = LoadFeedforward(THESIS_MOTOR)
+    ff.reset(1)
+    with pytest.raises(ValueError, match="shape"):
+        ff.step(np.zeros(3), 1e-3)
+    d = np.array([0.5])
+    ff.step(d, 1e-3)
+    d[0] = 100.0  # the caller reuses its buffer
+    u_next = ff.step(np.array([0.5]), 1e-3)
+    ref = LoadFeedforward(THESIS_MOTOR)
+    ref.reset(1)
+    ref.step(np.array([0.5]), 1e-3)
+    assert u_next == pytest.approx(ref.step(np.array([0.5]), 1e-3))

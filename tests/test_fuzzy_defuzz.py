@@ -61,3 +61,14 @@ def test_empty_set():
         dz.defuzz(X, z[0], "median")
     with pytest.raises(ValueError, match="NaN"):
         dz.centroid(X, np.full(X.size, np.nan))
+
+
+# --- hardening issue -------------------------------------------------------------------
+@pytest.mark.parametrize("method", sorted(dz.METHODS))
+def test_defuzz_refuses_negative_or_infinite_memberships(method):
+    x = np.linspace(0, 1, 11)
+    for bad in (-0.1, np.inf):
+        mfx = trimf(x, 0, 0.5, 1)
+        mfx[3] = bad
+        with pytest.raises(ValueError, match="mfx"):
+            dz.defuzz(x, mfx, method)

@@ -105,3 +105,26 @@ def test_runs_in_run_ijc_and_matches_the_vectorised_path():
     slow._engine._k2 = None
     res2 = run_ijc(slow, t_end=0.3)
     np.testing.assert_allclose(res.theta, res2.theta, atol=1e-9)
+
+
+# --- hardening issue: no silent wrong answers -----------------------------------------
+@pytest.mark.parametrize("u_limit", [-5.0, 0.0, float("nan"), float("inf"), "5"])
+def test_thesis_flc_refuses_a_bad_u_limit(u_limit):
+    # u_limit=-5 used to run "stable" and drive the joint the wrong way; nan gave NaN volts
+    with pytest.raises((ValueError, TypeError), match="u_limit"):
+        thesis_flc(u_limit=u_limit)
+
+
+def test_flc_copies_its_scaling_arrays_and_rejects_misshaped_signals():
+    k = np.array([50.0, 60.0])
+    c = thesis_flc(k_e=k)
+    k[0] = -1.0  # editing the caller's array must not change (or bypass) the gains
+    assert c.k_e[0] == 50.0
+    with pytest.raises(ValueError):
+        c.k_e[0] = 1.0  # read-only
+    c.reset(2)
+    with pytest.raises(ValueError, match="shape"):
+        c.step(np.zeros(3), np.zeros(3), 1e-3)
+    with pytest.raises(ValueError, match="finite"):
+        c.step(np.array([np.inf, 0.0]), np.zeros(2), 1e-3)
+    assert np.all(np.isfinite(c.step(np.ones(2), np.zeros(2), 1e-3)))

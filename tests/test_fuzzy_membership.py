@@ -76,3 +76,19 @@ def test_variable_validation():
         v.fuzzify([0.2, np.nan])
     with pytest.raises(ValueError, match="no term 'C'"):
         v.index("C")
+
+
+# --- hardening issue -------------------------------------------------------------------
+def test_nan_gives_nan_in_every_shape():
+    # trimf(nan) used to give 0 where gaussmf/sigmf give NaN
+    for f, p in ((m.trimf, (-1, 0, 1)), (m.trapmf, (-1, 0, 0.5, 1)), (m.gaussmf, (0, 1)),
+                 (m.sigmf, (1, 0)), (m.singleton, (0,))):
+        assert np.isnan(f(np.nan, *p)), f.__name__
+        assert np.isnan(f(np.array([0.0, np.nan]), *p)[1]), f.__name__
+
+
+def test_shape_parameters_are_checked_by_name():
+    with pytest.raises(TypeError, match="trimf parameter a"):
+        m.trimf(0.0, "x", 0, 1)
+    with pytest.raises(TypeError, match="x must be"):
+        m.trimf("x", 0, 0, 1)

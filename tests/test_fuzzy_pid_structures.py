@@ -54,3 +54,10 @@ def test_fig_4_16_shapes_and_pd_vs_pi():
     assert np.isfinite(m_pd.rise_time) and np.isfinite(m_pi.rise_time)
     # the integrating fuzzy PI overshoots far more than the fuzzy PD (Table C.2 is P-like in e)
     assert m_pi.overshoot_pct > m_pd.overshoot_pct
+
+
+# --- hardening issue -------------------------------------------------------------------
+@pytest.mark.parametrize("Ki", [float("nan"), float("inf"), "1"])
+def test_fuzzy_pd_plus_i_refuses_a_bad_ki(Ki):
+    with pytest.raises((ValueError, TypeError), match="Ki"):
+        FuzzyPDPlusI(thesis_flc(), Ki=Ki)

@@ -75,3 +75,18 @@ def test_load_deviation_is_linear_in_the_torque():
     assert np.allclose(d2, 3 * d1, rtol=1e-9)
     with pytest.raises(ValueError, match="loads"):
         load_deviation_deg(make, [], **kw)
+
+
+# --- hardening issue -------------------------------------------------------------------
+def test_run_ijc_names_motors_not_plants():
+    with pytest.raises(ValueError, match="motors must not be empty"):
+        run_ijc(thesis_pid(), motors=[])
+
+
+def test_thesis_pid_gains_cannot_be_changed_through_a_result():
+    g = thesis_pid_gains()
+    with pytest.raises(ValueError):
+        g.Kp[0] = 0.0
+    with pytest.raises(TypeError):
+        g.designs[0].stages[0].step["overshoot_pct"] = 0.0
+    assert thesis_pid_gains().Kp[0] == g.Kp[0] and g.Kp[0] > 0

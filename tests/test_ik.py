@@ -247,3 +247,63 @@ def test_slightly_non_rigid_T_reports_the_tolerance():
         LYNX6.ik(T)
     assert info.value.reason == "tolerance" and info.value.amount > 1e-9
     assert len(LYNX6.ik(T, tol=1e-6)) == len(LYNX6.ik(LYNX6.fk(np.radians(thesis.DESIRED_DEG))))
+
+
+# --- hardening issue: an IK that never refuses a reachable pose ------------------------
+def _joint_on_edge(j):
+    lo, hi = LO[j], HI[j]
+    return st.one_of(st.floats(lo, hi, allow_nan=False), st.sampled_from([lo, hi]))
+
+
+_tiny = st.one_of(st.just(0.0), st.floats(-1e-6, 1e-6, allow_nan=False),
+                  st.sampled_from([1e-7, -1e-7, 1e-9, -1e-9, 1e-12, -1e-12]))
+# joints on their limits, and the elbow stretched (|q3| < 1e-6) half the time
+edge_q = st.tuples(_joint_on_edge(0), _joint_on_edge(1),
+                   st.one_of(_joint_on_edge(2), _tiny), _joint_on_edge(3), _joint_on_edge(4))
+
+
+@settings(max_examples=600, derandomize=True, deadline=None)
+@given(edge_q)
+def test_ik_round_trip_on_limits_and_near_singularities(q):
+    q = np.array(q)
+    T = LYNX6.fk(q)
+    S = LYNX6.ik(T)  # never UnreachableError: q itself is in the limits
+    assert np.all(LYNX6.within_limits(S))
+    for s in S:
+        dp, dr = pose_gap(LYNX6.fk(s), T)
+        assert dp <= 1e-9 and dr <= 1e-9
+    _, q2, q3, q4, _ = q
+    s234 = math.sin(q2 + q3 + q4)
+    r = (LYNX6.a2 * math.cos(q2) + LYNX6.a3 * math.cos(q2 + q3)
+         + LYNX6.a4 * math.cos(q2 + q3 + q4) - LYNX6.d5 * s234)
+    if not (abs(r) < 1e-3 and abs(s234) < 1e-3):  # theta1 defined: the user's branch is kept
+        # near a stretched elbow the pose fixes q2..q4 only to ~1e-8 rad
+        assert wrapped(S - q).max(axis=1).min() < 1e-6
+
+
+@pytest.mark.parametrize("q", [
+    (1.0, math.radians(210), 1e-7, 0.0, 0.0),  # was UnreachableError(reason='limits')
+    (0.0, math.radians(-30), -1e-9, math.radians(-150), 0.0),  # lost the user's branch
+])
+def test_ik_keeps_poses_on_a_limit_with_a_stretched_elbow(q):
+    q = np.array(q)
+    S = LYNX6.ik(LYNX6.fk(q))
+    assert wrapped(S - q).max(axis=1).min() < 1e-6
+    assert np.all(LYNX6.within_limits(S))
+
+
+@pytest.mark.parametrize("beyond", [1e-4, 5e-7])
+def test_ik_does_not_clip_a_pose_beyond_a_limit_onto_it(beyond):
+    # the slack absorbs round-off only: a bent-elbow pose past q2's limit is not "solved"
+    # by a clipped q2 (whatever is returned reproduces T; the out-of-range branch is not)
+    q = np.array([0.3, HI[1] + beyond, -0.8, 0.2, 0.1])
+    T = LYNX6.fk(q)
+    try:
+        S = LYNX6.ik(T)
+    except UnreachableError as exc:
+        assert exc.reason == "limits"
+        return
+    for s_ in S:
+        dp, dr = pose_gap(LYNX6.fk(s_), T)
+        assert dp <= 1e-9 and dr <= 1e-9
+    assert wrapped(S - q).max(axis=1).min() > beyond / 2

@@ -139,3 +139,22 @@ def test_compare_table_errors():
         compare_table(rows=[("only label",)])
     with pytest.raises(ValueError):
         compare_table({"a": 1}, {"a": 2}, rows=[("a", 1, 2)])
+
+
+# --- hardening issue -------------------------------------------------------------------
+@pytest.mark.parametrize("limits", [(0.9, 0.1), (float("nan"), 0.9), (0.1, 1.5), (-0.1, 0.9),
+                                    (0.5, 0.5)])
+def test_step_metrics_refuses_bad_rise_limits(limits):
+    # (0.9, 0.1) used to give a negative rise time, (nan, 0.9) NaN with a false reason
+    t = np.linspace(0, 1, 101)
+    y = 1 - np.exp(-10 * t)
+    with pytest.raises(ValueError, match="rise_limits"):
+        step_metrics(t, y, 1.0, rise_limits=limits)
+
+
+def test_step_metrics_type_errors_name_the_argument():
+    t = np.linspace(0, 1, 11)
+    with pytest.raises(TypeError, match="reference"):
+        step_metrics(t, t, "1")
+    with pytest.raises(TypeError, match="rise_limits"):
+        step_metrics(t, t, 1.0, rise_limits=0.1)

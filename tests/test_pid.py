@@ -184,3 +184,40 @@ def test_fast_step_equals_general_step_gains(aw):
                  loads=[LoadStep(0.5, -0.05)])
     assert np.allclose(a.theta, b.theta, atol=1e-10, rtol=0)
     assert np.allclose(a.u, b.u, atol=1e-8, rtol=0)
+
+
+# --- hardening issue -------------------------------------------------------------------
+@pytest.mark.parametrize("r, y, name", [
+    (np.array([np.nan]), np.array([0.0]), "r"),
+    (np.array([0.0]), np.array([np.nan]), "y"),
+    (np.array([0.0]), np.array([np.inf]), "y"),
+    (float("nan"), 0.0, "r"),
+])
+def test_pid_step_rejects_nan_and_inf_and_keeps_its_state(r, y, name):
+    p = PID(2.0, 1.0, 0.1)
+    p.step(np.array([1.0]), np.array([0.0]), 1e-3)
+    with pytest.raises(ValueError, match=name):
+        p.step(r, y, 1e-3)
+    # a good sample afterwards gives a finite answer (no NaN stuck in the state)
+    u = p.step(np.array([1.0]), np.array([0.0]), 1e-3)
+    assert np.all(np.isfinite(u))
+    q = PID(2.0, 1.0, 0.1)
+    q.step(np.array([1.0]), np.array([0.0]), 1e-3)
+    assert u == pytest.approx(q.step(np.array([1.0]), np.array([0.0]), 1e-3))
+
+
+def test_pid_copies_its_gains():
+    kp = np.array([1.0, 2.0])
+    p = PID(kp)
+    kp[0] = np.nan  # would bypass the finiteness check if the array were kept
+    assert p.Kp[0] == 1.0
+    with pytest.raises(ValueError):
+        p.Kp[0] = 5.0
+
+
+def test_pid_step_rejects_a_misshaped_signal():
+    p = PID(1.0)
+    with pytest.raises(ValueError, match="shape"):
+        p.step(np.zeros(3), np.zeros(3), 1e-3)
+    with pytest.raises(TypeError, match="r"):
+        p.step("a", 0.0, 1e-3)

@@ -433,3 +433,61 @@ def test_controller_cannot_mutate_state_or_reference():
 
     with pytest.raises(ValueError, match="read-only"):
         simulate(THESIS_MOTOR, MutR(), [1.0], t_end=0.01)
+
+
+# --- hardening issue -------------------------------------------------------------------
+@pytest.mark.parametrize("dt", [-1e-3, float("nan"), 0.0, float("inf")])
+def test_discretize_refuses_a_bad_dt(dt):
+    with pytest.raises(ValueError, match="dt"):
+        discretize(THESIS_MOTOR, dt)
+
+
+def test_discretize_refuses_an_unrepresentable_motor():
+    # La = 1e-100 gave NaN matrices and simulate then blamed "|theta| > 100 rad"
+    m = DCMotor(Jm=5.2e-5, Bm=0.01, Kb=0.235, Kt=0.235, Ra=2.0, La=1e-100)
+    with pytest.raises(ValueError, match="discretised"):
+        discretize(m, 1e-3)
+    from lynxlab.pid import PID
+
+    with pytest.raises(ValueError, match="discretised"):
+        simulate(m, PID(1.0), [1.0], t_end=0.1)
+
+
+@pytest.mark.parametrize("reference, exc, match", [
+    ([], ValueError, "at least one"),
+    (None, TypeError, "reference"),
+    ("abc", TypeError, "reference"),
+])
+def test_simulate_names_a_bad_reference(reference, exc, match):
+    from lynxlab.pid import PID
+
+    with pytest.raises(exc, match=match):
+        simulate(THESIS_MOTOR, PID(1.0), reference, t_end=0.1)
+
+
+@pytest.mark.parametrize("controller", [None, object(), "pid"])
+def test_simulate_names_a_controller_without_the_protocol(controller):
+    with pytest.raises(TypeError, match="controller"):
+        simulate(THESIS_MOTOR, controller, [1.0], t_end=0.1)
+
+
+class _NaNAtStart:
+    def reset(self, n):
+        self.n = n
+
+    def step(self, r, y, dt):
+        return np.full(self.n, np.nan)
+
+
+def test_a_run_failing_at_its_first_sample_gives_nan_metrics_not_index_error():
+    from lynxlab.ijc import ijc_metrics, run_ijc
+
+    res = run_ijc(_NaNAtStart())
+    assert not res.stable and res.t.size == 0 and "non-finite" in res.reason
+    ms = ijc_metrics(res)
+    assert len(ms) == 5 and all(not m.ok and "non-finite" in m.reason for m in ms)
+    from lynxlab.robustness import monte_carlo, perturbed_motors
+
+    mc = monte_carlo(_NaNAtStart, perturbed_motors(n_samples=2), t_end=0.05)
+    assert mc.overshoot_pct.shape == (2, 5) and np.all(np.isnan(mc.overshoot_pct))
+    assert not mc.stable.any()

@@ -68,3 +68,19 @@ def test_bad_calls_are_refused():
         SlidingModeController([])
     with pytest.raises(TypeError, match="DCMotor"):
         joint_model("motor", 40.0)
+
+
+# --- hardening issue -------------------------------------------------------------------
+@pytest.mark.parametrize("lam", [float("nan"), -40.0, 0.0])
+def test_joint_model_refuses_a_bad_lam(lam):
+    # lam=nan or -40 used to build an order-1 model quietly
+    with pytest.raises(ValueError, match="lam"):
+        joint_model(THESIS_MOTOR, lam)
+
+
+def test_sliding_mode_step_refuses_a_misshaped_input():
+    c = SlidingModeController([THESIS_MOTOR])
+    with pytest.raises(ValueError, match="shape"):
+        c.step(np.zeros(3), np.zeros(3), 1e-3)
+    with pytest.raises(ValueError, match="finite"):
+        c.step(np.array([np.inf]), np.zeros(1), 1e-3)

@@ -264,3 +264,43 @@ def test_skfuzzy_driven_loop_matches_table_loop_for_a_few_samples():
         span = float(ranges[name].Kmax - ranges[name].Kmin)
         np.testing.assert_allclose(a.extra[name], b.extra[name], atol=1e-2 * span)
     np.testing.assert_allclose(a.theta, b.theta, atol=5e-4)  # rad, from the 1 % gain gaps
+
+
+# --- hardening issue -------------------------------------------------------------------
+def test_e_max_auto_refuses_nan_on_the_first_sample_and_recovers():
+    # a NaN on the first sample used to become the error scale for good
+    c = FuzzySupervisoryPID((1.0, 2.0), (0.0, 1.0), (0.0, 0.1), fast=16)
+    c.reset(1)
+    with pytest.raises(ValueError, match="r"):
+        c.step(np.array([np.nan]), np.zeros(1), 1e-3)
+    u = c.step(np.array([1.0]), np.zeros(1), 1e-3)
+    ref = FuzzySupervisoryPID((1.0, 2.0), (0.0, 1.0), (0.0, 0.1), fast=16)
+    ref.reset(1)
+    assert np.all(np.isfinite(u)) and u == pytest.approx(ref.step(np.array([1.0]),
+                                                                  np.zeros(1), 1e-3))
+
+
+def test_supervised_pid_names_dt():
+    c = FuzzySupervisoryPID((1.0, 2.0), (0.0, 1.0), (0.0, 0.1))
+    c.reset(1)
+    with pytest.raises(ValueError, match="dt"):  # used to say "inputs contain NaN"
+        c.step(np.ones(1), np.zeros(1), 0.0)
+
+
+def test_default_supervisor_cannot_be_changed():
+    from lynxlab.supervisory import default_supervisor
+
+    sup = default_supervisor()
+    with pytest.raises(AttributeError):
+        sup.rescale = False
+    with pytest.raises(AttributeError):
+        sup.slope = 1.0
+    assert default_supervisor().rescale is True
+    ranges = ((0.0, 90.0), (0.0, 0.0), (0.0, 0.0))
+    c = FuzzySupervisoryPID(*ranges, fast=None)
+    own = FuzzySupervisoryPID(*ranges, fast=None, supervisor=FuzzySupervisor())
+    c.reset(1)
+    own.reset(1)
+    for r in (1.0, 0.5, 0.2):
+        assert c.step(np.array([r]), np.zeros(1), 1e-3) == pytest.approx(
+            own.step(np.array([r]), np.zeros(1), 1e-3))

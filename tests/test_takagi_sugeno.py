@@ -83,3 +83,12 @@ def test_ts_controller_moves_every_joint_to_the_target():
     assert res.stable
     final_deg = np.degrees(res.theta[-1])
     np.testing.assert_allclose(final_deg[:4], thesis.DESIRED_DEG[:4], atol=0.5)
+
+
+# --- hardening issue -------------------------------------------------------------------
+def test_firing_returns_a_read_only_result():
+    ts = SugenoSystem(flc.thesis_flc_system())
+    w = ts.firing(10.0, 5.0)
+    with pytest.raises(ValueError):
+        w[...] = 0.0
+    assert ts.firing(10.0, 5.0).max() > 0

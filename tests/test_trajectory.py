@@ -71,3 +71,13 @@ def test_quintic_starts_with_zero_acceleration_cubic_does_not():
 def test_bad_input_is_refused(kwargs, match):
     with pytest.raises(ValueError, match=match):
         JointTrajectory(**kwargs)
+
+
+# --- hardening issue -------------------------------------------------------------------
+def test_trajectory_copies_its_end_points():
+    q0, qf = np.zeros(2), np.ones(2)
+    tr = cubic(q0, qf, 1.0)
+    qf[0] = 100.0
+    assert tr.position(1.0)[0] == 1.0
+    with pytest.raises(ValueError):
+        tr.q0[0] = 5.0

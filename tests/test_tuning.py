@@ -150,3 +150,34 @@ def test_gain_effects_rows_follow_the_loop():
     assert get[("Ki", "load_error")][1] < get[("Ki", "load_error")][0]
     base = loop_step_metrics(G, 13.0, 1.3, 0.15)
     assert math.isclose(get[("Kp", "overshoot_pct")][0], base["overshoot_pct"])
+
+
+# --- hardening issue -------------------------------------------------------------------
+@pytest.mark.parametrize("kw, name", [
+    ({"t_end": -1.0}, "t_end"), ({"t_end": 0.0}, "t_end"), ({"t_end": float("nan")}, "t_end"),
+    ({"n": 1}, "n"), ({"n": 2.5}, "n"), ({"n": 10**12}, "n"),
+])
+def test_loop_step_metrics_refuses_bad_grids(kw, name):
+    # t_end=-1 used to give 1.7e66 % overshoot with stable=True; n=1 an IndexError
+    from lynxlab.tuning import loop_step_metrics
+
+    with pytest.raises((ValueError, TypeError), match=name):
+        loop_step_metrics(THESIS_MOTOR.tf(), 14, 1.4, 0.16, **kw)
+
+
+@pytest.mark.parametrize("zeta", [float("nan"), -0.5, float("-inf")])
+def test_overshoot_from_zeta_refuses_nan_and_negative(zeta):
+    from lynxlab.tuning import overshoot_from_zeta
+
+    with pytest.raises(ValueError, match="zeta"):
+        overshoot_from_zeta(zeta)
+    assert overshoot_from_zeta(1.5) == 0.0  # over-damped: documented 0
+
+
+@pytest.mark.parametrize("kp_start", [0.0, -1.0, float("nan")])
+def test_manual_tuning_refuses_a_bad_kp_start(kp_start):
+    # used to be a RuntimeError after 200 trials
+    from lynxlab.tuning import manual_tuning
+
+    with pytest.raises(ValueError, match="kp_start"):
+        manual_tuning(THESIS_MOTOR.tf(), kp_start=kp_start)

@@ -12,22 +12,35 @@ error (``empty=None``) or replaced by a value you choose.
 
 from __future__ import annotations
 
+from types import MappingProxyType
+
 import numpy as np
 
 __all__ = ["METHODS", "defuzz", "centroid", "bisector", "mom", "som", "lom", "segment_moments"]
 
 
 def _prep(x, mfx):
-    x = np.asarray(x, dtype=float)
-    mfx = np.asarray(mfx, dtype=float)
+    for name, v in (("x", x), ("mfx", mfx)):
+        if v is None or isinstance(v, (str, bytes)):
+            raise TypeError(f"{name} must be an array of real numbers, got {v!r}")
+    try:
+        x = np.asarray(x, dtype=float)
+        mfx = np.asarray(mfx, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("x and mfx must be arrays of real numbers") from None
     if x.ndim != 1 or x.size < 1:
         raise ValueError(f"universe x must be a non-empty 1-D array, got shape {x.shape}")
     if mfx.shape[-1:] != x.shape:
         raise ValueError(f"mfx last axis {mfx.shape} does not match universe {x.shape}")
+    if not np.all(np.isfinite(x)):
+        raise ValueError("universe x must be finite (no NaN or inf)")
     if x.size > 1 and np.any(np.diff(x) < 0):
         raise ValueError("universe x must be sorted ascending")
     if np.isnan(mfx).any():
         raise ValueError("mfx contains NaN")
+    if not np.all(np.isfinite(mfx)) or np.any(mfx < 0):
+        raise ValueError("mfx must hold finite memberships >= 0 (a fuzzy set), got values "
+                         f"in [{mfx.min():.3g}, {mfx.max():.3g}]")
     return x, mfx
 
 
@@ -51,6 +64,12 @@ def _fill(value, empty, ok, name):
         return value
     if empty is None:
         raise ValueError(f"{name}: the fuzzy set is empty (all memberships zero)")
+    try:
+        empty = np.asarray(empty, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"empty must be a number, an array or None, got {empty!r}") from None
+    if not np.isfinite(empty).all():
+        raise ValueError("empty must be finite (a defuzzified value is never NaN or inf)")
     return np.where(ok, value, empty)
 
 
@@ -125,7 +144,9 @@ def lom(x, mfx, empty=None):
     return _fill(np.where(mask, x, -np.inf).max(-1), empty, ok, "lom")
 
 
-METHODS = {"centroid": centroid, "bisector": bisector, "mom": mom, "som": som, "lom": lom}
+#: method name -> function (read-only)
+METHODS = MappingProxyType(
+    {"centroid": centroid, "bisector": bisector, "mom": mom, "som": som, "lom": lom})
 
 
 def defuzz(x, mfx, method="centroid", empty=None):
@@ -140,7 +161,7 @@ def defuzz(x, mfx, method="centroid", empty=None):
     """
     try:
         fn = METHODS[method]
-    except KeyError:
+    except (KeyError, TypeError):
         raise ValueError(
             f"defuzz method must be one of {sorted(METHODS)}, got {method!r}"
         ) from None

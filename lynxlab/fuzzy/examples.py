@@ -12,6 +12,8 @@ with the same pattern (``C_min(3, max(1, i + j - 2))``).
 
 from __future__ import annotations
 
+from types import MappingProxyType
+
 import numpy as np
 
 from .. import thesis
@@ -22,7 +24,7 @@ __all__ = ["example_system", "weighted_peak_average", "worked_example"]
 
 _EX = thesis.SECTION_4_3_3
 #: the four rules the thesis prints: (A index, B index) -> C index (1-based)
-ACTIVE_RULES = {(2, 2): 2, (2, 3): 3, (3, 2): 3, (3, 3): 3}
+ACTIVE_RULES = MappingProxyType({(2, 2): 2, (2, 3): 3, (3, 2): 3, (3, 3): 3})
 
 
 def _input_terms(peaks, prefix):

@@ -188,7 +188,9 @@ class FastMamdani:
         sysm = self.system
         if len(x) != len(sysm.inputs):
             raise TypeError(f"{sysm.name}: expected {len(sysm.inputs)} inputs, got {len(x)}")
-        arrs = np.broadcast_arrays(*[np.asarray(xi, dtype=float) for xi in x])
+        from ..checks import broadcast_inputs
+
+        arrs = broadcast_inputs([v.name for v in sysm.inputs], x)
         out = []
         for v, xi in zip(sysm.inputs, arrs, strict=True):
             if np.isnan(xi).any():
@@ -367,7 +369,11 @@ class FastMamdani:
         (p1, lo1, hi1, n1, p2, lo2, hi2, n2, p0, h, nofire, T, use_min, imp_min, clip,
          nint) = self._k2
         bis = _bisect_right
-        e, de = float(e), float(de)
+        try:
+            e, de = float(e), float(de)
+        except (TypeError, ValueError):
+            raise TypeError(f"inputs {n1!r}, {n2!r} must be real numbers, got {e!r}, {de!r}") \
+                from None
         if e != e:
             raise ValueError(f"input {n1!r} contains NaN")
         if de != de:

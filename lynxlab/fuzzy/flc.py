@@ -47,6 +47,7 @@ import math
 import numpy as np
 
 from .. import thesis
+from ..checks import check_dt, joint_signal, positive_int, real_array, real_scalar
 from .inference import MamdaniSystem, rules_from_table
 from .membership import Variable, evenly_spaced_terms
 
@@ -72,6 +73,8 @@ def rule_table(n_terms: int = 7) -> dict:
     cells of Table C.2 whose three terms are all among NB, NS, ZE, PS, PB --
     the same table read at coarser resolution (21 rules) -- used by the tuner.
     """
+    if isinstance(n_terms, (bool, np.bool_)) or not isinstance(n_terms, (int, np.integer)):
+        raise TypeError(f"n_terms must be the integer 5 or 7, got {n_terms!r}")
     if n_terms == 7:
         return dict(thesis.TABLE_C_2)
     if n_terms == 5:
@@ -98,9 +101,13 @@ def thesis_flc_system(n_terms: int = 7, overlap: float = 1.0, and_op: str = "min
     universes : mapping, optional
         ``{"e": (lo, hi), "de": ..., "u": ...}``; default :data:`lynxlab.thesis.FLC_UNIVERSES`.
     """
-    names = TERMS7 if n_terms == 7 else TERMS5
     table = rule_table(n_terms)
+    names = TERMS7 if n_terms == 7 else TERMS5
+    overlap = real_scalar("overlap", overlap, positive=True)
     U = dict(thesis.FLC_UNIVERSES if universes is None else universes)
+    missing = [k for k in ("e", "de", "u") if k not in U]
+    if missing:
+        raise ValueError(f"universes must give (lo, hi) for e, de and u; missing {missing}")
     variables = {}
     for key in ("e", "de", "u"):
         lo, hi = U[key]
@@ -140,18 +147,26 @@ class FuzzyController:
 
     def __init__(self, system: MamdaniSystem, k_e=DEFAULT_K_E, k_de=DEFAULT_K_DE,
                  k_u=DEFAULT_K_U, fast="auto", no_fire="system", u_limit=None):
+        if not all(hasattr(system, a) for a in ("inputs", "outputs", "term_strengths",
+                                                  "evaluate")):
+            raise TypeError(f"system must be a MamdaniSystem (or SugenoSystem), "
+                            f"got {type(system).__name__}")
         if len(system.inputs) != 2 or len(system.outputs) != 1:
             raise ValueError("FuzzyController needs a system with inputs (e, de) and one output")
+        ks = []
         for name, k in (("k_e", k_e), ("k_de", k_de), ("k_u", k_u)):
-            k = np.asarray(k, dtype=float)
-            if not (np.all(np.isfinite(k)) and np.all(k > 0)):
-                raise ValueError(f"{name} must be finite and > 0, got {k!r}")
-        if no_fire not in ("system", "hold"):
+            k = real_array(name, k, positive=True, ndim=(0, 1), nonempty=True)  # a copy
+            k.flags.writeable = False
+            ks.append(k)
+        if not isinstance(no_fire, str) or no_fire not in ("system", "hold"):
             raise ValueError(f"no_fire must be 'system' or 'hold', got {no_fire!r}")
+        if not (fast is True or fast is False or (isinstance(fast, str) and fast == "auto")):
+            raise ValueError(f"fast must be True, False or 'auto', got {fast!r}")
         self.system = system
-        self.k_e, self.k_de, self.k_u = (np.asarray(k, dtype=float) for k in (k_e, k_de, k_u))
+        self.k_e, self.k_de, self.k_u = ks
         self.no_fire = no_fire
-        self.u_limit = None if u_limit is None else float(u_limit)
+        self.u_limit = None if u_limit is None else real_scalar("u_limit", u_limit,
+                                                                 positive=True, unit="V")
         self._engine = system
         if fast:
             from .fast import FastMamdani
@@ -161,13 +176,20 @@ class FuzzyController:
                 if fast is True:
                     raise
         self.fast = self._engine is not system
-        self.reset(1)
+        sizes = {k.size for k in ks if k.ndim == 1 and k.size > 1}
+        if len(sizes) > 1:
+            raise ValueError(f"k_e, k_de, k_u arrays must have the same length, "
+                             f"got {sorted(sizes)}")
+        self.reset(sizes.pop() if sizes else 1)
 
     def reset(self, n: int) -> None:
         """Clear the state for ``n`` joints."""
-        n = int(n)
-        if n < 1:
-            raise ValueError(f"n must be >= 1, got {n}")
+        n = positive_int("n", n)
+        for name in ("k_e", "k_de", "k_u"):
+            k = getattr(self, name)
+            if k.ndim == 1 and k.size not in (1, n):
+                raise ValueError(f"{name} has {k.size} entries but the controller was reset "
+                                 f"for n={n}")
         self.n = n
         self._e_prev = None
         self._u_prev = np.zeros(n)
@@ -195,14 +217,10 @@ class FuzzyController:
         Validates ``r``, ``y`` (no NaN) and ``dt`` (> 0); ``de`` is the backward difference
         of the error (zero on the first sample after :meth:`reset`).
         """
-        r = np.asarray(r, dtype=float)
-        y = np.asarray(y, dtype=float)
-        if np.isnan(r).any() or np.isnan(y).any():
-            raise ValueError(f"{type(self).__name__}.step: r or y contains NaN")
-        dt = float(dt)
-        if not dt > 0:
-            raise ValueError(f"dt must be > 0, got {dt}")
-        e = np.broadcast_to(r - y, (self.n,))
+        dt = check_dt(dt)
+        r = joint_signal("r", r, self.n)
+        y = joint_signal("y", y, self.n)
+        e = r - y
         de = np.zeros(self.n) if self._e_prev is None else (e - self._e_prev) / dt
         self._e_prev = e.copy()
         E, DE = self.k_e * e, self.k_de * de
@@ -215,6 +233,8 @@ class FuzzyController:
         """One sample: reference ``r`` and angle ``y`` in rad (n,), ``dt`` in s -> volts (n,)."""
         U, fired, _ = self._infer(r, y, dt)
         u = self.k_u * U
+        if not np.isfinite(u).all():
+            raise ValueError(f"k_u = {self.k_u} is too large: the voltage k_u * U overflows")
         if self.no_fire == "hold":
             u = np.where(fired, u, self._u_prev)
         if self.u_limit is not None:
@@ -246,6 +266,8 @@ def thesis_flc(k_e=DEFAULT_K_E, k_de=DEFAULT_K_DE, k_u=DEFAULT_K_U, *, n_terms: 
                overlap: float = 1.0, implication: str = "min", defuzz: str = "centroid",
                no_fire: str = "system", u_limit=None, fast="auto") -> FuzzyController:
     """The Table C.2 FLC as a controller per the protocol (usable in ``run_ijc``).
+
+    ``u_limit`` (V) must be a finite number > 0 or None (no limit).
 
     Examples
     --------

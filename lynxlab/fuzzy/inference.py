@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..checks import broadcast_inputs, positive_int, real_scalar
 from .defuzz import METHODS, defuzz
 from .membership import Term, Variable
 
@@ -72,7 +73,7 @@ class Rule:
                     raise TypeError(f"Rule {part} entries must be str or None, got {name!r}")
         if all(c is None for c in con):
             raise ValueError("Rule consequent names no term")
-        w = float(self.weight)
+        w = real_scalar("Rule weight", self.weight)
         if not 0.0 <= w <= 1.0:
             raise ValueError(f"Rule weight must be in [0, 1], got {w}")
         object.__setattr__(self, "antecedent", ant)
@@ -133,6 +134,9 @@ class MamdaniSystem:
     def __init__(self, inputs, outputs, rules, and_op="min", implication="min",
                  defuzz="centroid", resolution=2001, no_fire="middle", clip_inputs=True,
                  name="fis"):
+        for kind, seq in (("inputs", inputs), ("outputs", outputs), ("rules", rules)):
+            if isinstance(seq, (str, bytes, Variable, Rule)) or not hasattr(seq, "__iter__"):
+                raise TypeError(f"{kind} must be a sequence, got {seq!r}")
         self.inputs = tuple(inputs)
         self.outputs = tuple(outputs)
         self.rules = tuple(rules)
@@ -149,15 +153,12 @@ class MamdaniSystem:
             raise ValueError(f"duplicate variable names {dup}")
         if not self.rules:
             raise ValueError("rules: the rule base is empty")
-        if and_op not in AND_OPS:
-            raise ValueError(f"and_op must be one of {AND_OPS}, got {and_op!r}")
-        if implication not in IMPLICATIONS:
-            raise ValueError(f"implication must be one of {IMPLICATIONS}, got {implication!r}")
-        if defuzz not in METHODS:
-            raise ValueError(f"defuzz must be one of {sorted(METHODS)}, got {defuzz!r}")
-        resolution = int(resolution)
-        if resolution < 3:
-            raise ValueError(f"resolution must be >= 3, got {resolution}")
+        for label, v, allowed in (("and_op", and_op, AND_OPS),
+                                  ("implication", implication, IMPLICATIONS),
+                                  ("defuzz", defuzz, tuple(sorted(METHODS)))):
+            if not isinstance(v, str) or v not in allowed:
+                raise ValueError(f"{label} must be one of {allowed}, got {v!r}")
+        resolution = positive_int("resolution", resolution, minimum=3, maximum=10_000_000)
         self.and_op, self.implication, self.defuzz = and_op, implication, defuzz
         self.resolution, self.clip_inputs = resolution, bool(clip_inputs)
         for o in self.outputs:
@@ -214,7 +215,14 @@ class MamdaniSystem:
             if no_fire != "middle":
                 raise ValueError(f"no_fire must be 'middle' or numbers, got {no_fire!r}")
             return tuple(0.5 * (o.lo + o.hi) for o in self.outputs)
-        vals = np.broadcast_to(np.asarray(no_fire, dtype=float), (len(self.outputs),))
+        try:
+            vals = np.asarray(no_fire, dtype=float)
+        except (TypeError, ValueError):
+            raise TypeError(f"no_fire must be 'middle' or numbers, got {no_fire!r}") from None
+        if vals.size not in (1, len(self.outputs)) or vals.ndim > 1:
+            raise ValueError(f"no_fire must be 'middle', one number or one per output "
+                             f"({len(self.outputs)}), got {no_fire!r}")
+        vals = np.broadcast_to(vals.reshape(-1), (len(self.outputs),))
         if not np.isfinite(vals).all():
             raise ValueError(f"no_fire values must be finite, got {no_fire!r}")
         return tuple(float(v) for v in vals)
@@ -229,7 +237,7 @@ class MamdaniSystem:
                 f"{self.name}: expected {len(self.inputs)} inputs "
                 f"({', '.join(v.name for v in self.inputs)}), got {len(x)}"
             )
-        arrs = np.broadcast_arrays(*[np.asarray(xi, dtype=float) for xi in x])
+        arrs = broadcast_inputs([v.name for v in self.inputs], x)
         out = []
         for v, xi in zip(self.inputs, arrs, strict=True):
             xi = v.check(xi)

@@ -19,8 +19,11 @@ The function signatures follow scikit-fuzzy where that is unambiguous
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import numpy as np
+
+from ..checks import real_scalar
 
 __all__ = [
     "trimf", "trapmf", "gaussmf", "sigmf", "singleton", "SHAPES",
@@ -29,7 +32,17 @@ __all__ = [
 
 
 def _asfloat(x):
-    return np.asarray(x, dtype=float)
+    """``x`` as a float array (TypeError for a non-number); NaN stays NaN in every shape."""
+    if x is None or isinstance(x, (str, bytes)):
+        raise TypeError(f"x must be a real number or an array of reals, got {x!r}")
+    try:
+        return np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"x must be a real number or an array of reals, got {x!r}") from None
+
+
+def _params(shape: str, names: str, values) -> list:
+    return [real_scalar(f"{shape} parameter {n}", v) for n, v in zip(names, values, strict=True)]
 
 
 def trimf(x, a, b, c):
@@ -45,8 +58,10 @@ def trimf(x, a, b, c):
         Points of the universe.
     a, b, c : float
         Feet and peak, ``a <= b <= c``.
+
+    A NaN in ``x`` gives NaN (as :func:`gaussmf` and :func:`sigmf` do).
     """
-    a, b, c = float(a), float(b), float(c)
+    a, b, c = _params("trimf", "abc", (a, b, c))
     if not a <= b <= c:
         raise ValueError(f"trimf needs a <= b <= c, got ({a}, {b}, {c})")
     return trapmf(x, a, b, b, c)  # a triangle is a trapezoid with a one-point top
@@ -59,7 +74,7 @@ def trapmf(x, a, b, c, d):
     (``a <= b <= c <= d``). (Table C.1 prints the falling edge as
     ``(a3 - u)/(a3 - a2)``; the edge of a trapezoid is ``(a4 - u)/(a4 - a3)``.)
     """
-    a, b, c, d = float(a), float(b), float(c), float(d)
+    a, b, c, d = _params("trapmf", "abcd", (a, b, c, d))
     if not a <= b <= c <= d:
         raise ValueError(f"trapmf needs a <= b <= c <= d, got ({a}, {b}, {c}, {d})")
     x = _asfloat(x)
@@ -70,16 +85,17 @@ def trapmf(x, a, b, c, d):
     if d > c:
         m = (x > c) & (x < d)
         y = np.where(m, (d - x) / (d - c), y)
-    return y
+    return np.where(np.isnan(x), np.nan, y)
 
 
 def gaussmf(x, mean, sigma):
     """Gaussian membership ``exp(-(x - mean)^2 / (2 sigma^2))``, Table C.1."""
-    sigma = float(sigma)
+    mean, sigma = _params("gaussmf", ("mean", "sigma"), (mean, sigma))
     if not sigma > 0:
         raise ValueError(f"gaussmf needs sigma > 0, got {sigma}")
     x = _asfloat(x)
-    return np.exp(-((x - float(mean)) ** 2) / (2.0 * sigma**2))
+    with np.errstate(over="ignore"):
+        return np.exp(-0.5 * ((x - mean) / sigma) ** 2)
 
 
 def sigmf(x, slope, center):
@@ -88,28 +104,30 @@ def sigmf(x, slope, center):
     A negative ``slope`` gives the falling (complementary) sigmoid.
     Equivalent to ``skfuzzy.sigmf(x, center, slope)``.
     """
-    slope = float(slope)
-    if slope == 0 or not np.isfinite(slope):
+    slope, center = _params("sigmf", ("slope", "center"), (slope, center))
+    if slope == 0:
         raise ValueError(f"sigmf needs a finite nonzero slope, got {slope}")
     x = _asfloat(x)
-    z = np.clip(-slope * (x - float(center)), -700.0, 700.0)
+    z = np.clip(-slope * (x - center), -700.0, 700.0)
     return 1.0 / (1.0 + np.exp(z))
 
 
 def singleton(x, x0):
-    """Singleton membership (Fig. 4.1(b)): 1 at ``x0`` (to 1e-12 relative), else 0."""
+    """Singleton membership (Fig. 4.1(b)): 1 at ``x0`` (to 1e-12 relative), else 0 (NaN: NaN)."""
+    (x0,) = _params("singleton", ("x0",), (x0,))
     x = _asfloat(x)
-    return np.where(np.isclose(x, float(x0), rtol=1e-12, atol=1e-12), 1.0, 0.0)
+    y = np.where(np.isclose(x, x0, rtol=1e-12, atol=1e-12), 1.0, 0.0)
+    return np.where(np.isnan(x), np.nan, y)
 
 
-#: shape name -> (function, number of parameters)
-SHAPES = {
+#: shape name -> (function, number of parameters); read-only
+SHAPES = MappingProxyType({
     "trimf": (trimf, 3),
     "trapmf": (trapmf, 4),
     "gaussmf": (gaussmf, 2),
     "sigmf": (sigmf, 2),
     "singleton": (singleton, 1),
-}
+})
 
 
 @dataclass(frozen=True)
@@ -129,11 +147,22 @@ class Term:
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:
             raise TypeError(f"Term name must be a non-empty str, got {self.name!r}")
+        if not isinstance(self.shape, str):
+            raise TypeError(f"Term {self.name!r}: shape must be a str, one of {sorted(SHAPES)}; "
+                            f"got {self.shape!r}")
         if self.shape not in SHAPES:
             raise ValueError(
                 f"Term {self.name!r}: unknown shape {self.shape!r}; allowed: {sorted(SHAPES)}"
             )
-        params = tuple(float(p) for p in np.atleast_1d(self.params))
+        if self.params is None or isinstance(self.params, (str, bytes)):
+            raise TypeError(f"Term {self.name!r}: params must be a sequence of numbers, "
+                            f"got {self.params!r}")
+        try:
+            raw = np.atleast_1d(np.asarray(self.params, dtype=float))
+        except (TypeError, ValueError):
+            raise TypeError(f"Term {self.name!r}: params must be a sequence of numbers, "
+                            f"got {self.params!r}") from None
+        params = tuple(float(p) for p in raw.ravel())
         if len(params) != SHAPES[self.shape][1]:
             raise ValueError(
                 f"Term {self.name!r}: shape {self.shape!r} takes "
@@ -205,13 +234,17 @@ class Variable:
     check_coverage: bool = field(default=True, compare=False)
 
     def __post_init__(self):
-        lo, hi = float(self.lo), float(self.hi)
-        if not (np.isfinite(lo) and np.isfinite(hi)):
-            raise ValueError(f"Variable {self.name!r}: universe bounds must be finite")
+        if not isinstance(self.name, str) or not self.name:
+            raise TypeError(f"Variable name must be a non-empty str, got {self.name!r}")
+        lo = real_scalar(f"Variable {self.name!r}: lo", self.lo)
+        hi = real_scalar(f"Variable {self.name!r}: hi", self.hi)
         if not lo < hi:
             raise ValueError(
                 f"Variable {self.name!r}: universe needs lo < hi, got [{lo}, {hi}]"
             )
+        if isinstance(self.terms, (str, Term)) or not hasattr(self.terms, "__iter__"):
+            raise TypeError(f"Variable {self.name!r}: terms must be a sequence of Term, "
+                            f"got {self.terms!r}")
         terms = tuple(self.terms)
         if not terms:
             raise ValueError(f"Variable {self.name!r}: needs at least one term")
@@ -260,7 +293,11 @@ class Variable:
 
     def check(self, x) -> np.ndarray:
         """``x`` as a float array; ValueError naming this variable on NaN."""
-        x = np.asarray(x, dtype=float)
+        try:
+            x = _asfloat(x)
+        except TypeError:
+            raise TypeError(f"input {self.name!r} must be a real number or an array of reals, "
+                            f"got {x!r}") from None
         if np.isnan(x).any():
             raise ValueError(f"input {self.name!r} contains NaN")
         return x
@@ -294,13 +331,19 @@ def evenly_spaced_terms(lo, hi, names, overlap=1.0, shape="trimf"):
     ``shape="gaussmf"`` gives Gaussians with the same centres and
     ``sigma = overlap * spacing / 2``.
     """
+    if isinstance(names, str) or not hasattr(names, "__iter__"):
+        raise TypeError(f"names must be a sequence of term names, got {names!r}")
     names = tuple(names)
     n = len(names)
     if n < 2:
         raise ValueError(f"evenly_spaced_terms needs at least 2 names, got {n}")
-    if not overlap > 0:
-        raise ValueError(f"overlap must be > 0, got {overlap}")
-    peaks = np.linspace(float(lo), float(hi), n)
+    lo, hi = real_scalar("lo", lo), real_scalar("hi", hi)
+    if not lo < hi:
+        raise ValueError(f"evenly_spaced_terms needs lo < hi, got [{lo}, {hi}]")
+    overlap = real_scalar("overlap", overlap, positive=True)
+    if not isinstance(shape, str) or shape not in ("trimf", "gaussmf"):
+        raise ValueError(f"shape must be 'trimf' or 'gaussmf', got {shape!r}")
+    peaks = np.linspace(lo, hi, n)
     h = (peaks[1] - peaks[0]) * float(overlap)
     terms = []
     for k, (name, p) in enumerate(zip(names, peaks, strict=True)):

@@ -102,7 +102,16 @@ class FuzzyPDPlusI:
     """
 
     def __init__(self, fpd: FuzzyController, Ki: float = 1.0, fuzzy_i=None, k_ui: float = 0.1):
-        self.fpd, self.Ki, self.fuzzy_i, self.k_ui = fpd, float(Ki), fuzzy_i, float(k_ui)
+        from ..checks import real_scalar
+
+        if not isinstance(fpd, FuzzyController):
+            raise TypeError(f"fpd must be a FuzzyController, got {type(fpd).__name__}")
+        if fuzzy_i is not None and not isinstance(fuzzy_i, MamdaniSystem):
+            raise TypeError(f"fuzzy_i must be a MamdaniSystem or None, "
+                            f"got {type(fuzzy_i).__name__}")
+        self.fpd, self.fuzzy_i = fpd, fuzzy_i
+        self.Ki = real_scalar("Ki", Ki)
+        self.k_ui = real_scalar("k_ui", k_ui)
         if self.fuzzy_i is not None:
             from .fast import FastMamdani
             self._fi = FastMamdani(self.fuzzy_i)
@@ -110,12 +119,14 @@ class FuzzyPDPlusI:
 
     def reset(self, n: int) -> None:
         self.fpd.reset(n)
-        self.n = n
-        self._integral = np.zeros(n)
+        self.n = self.fpd.n
+        self._integral = np.zeros(self.n)
 
     def step(self, r, y, dt):
-        u_pd = self.fpd.step(r, y, dt)
-        e = np.broadcast_to(np.asarray(r, float) - np.asarray(y, float), (self.n,))
+        u_pd = self.fpd.step(r, y, dt)  # validates r, y and dt
+        e = np.asarray(r, float) - np.asarray(y, float)
+        if e.shape != (self.n,):
+            e = np.full(self.n, float(e.reshape(-1)[0]))
         if self.fuzzy_i is None:
             self._integral = self._integral + self.Ki * e * dt
         else:

@@ -23,8 +23,13 @@ import numpy as np
 from .dh import DHLink, DHRobot, dh_transform
 from .euler import check_rotation, rot_x, rot_z
 
-__all__ = ["Lynx6", "LYNX6", "LYNX6_LIMITS_DEG", "UnreachableError", "check_transform",
-           "pose_error"]
+__all__ = ["Lynx6", "LYNX6", "LYNX6_LIMITS_DEG", "LIMIT_SLACK", "UnreachableError",
+           "check_transform", "pose_error"]
+
+#: Joint-limit slack of :meth:`Lynx6.ik`, rad: a solution this close to a limit (the
+#: closed form's precision near a stretched elbow is about 1e-8 rad) is moved onto the
+#: limit, the other plane joints re-solved, and kept if its FK still reproduces ``T``.
+LIMIT_SLACK = 1e-6
 
 #: Our joint limits, degrees, (qmin, qmax) per joint, with the reason for each.
 LYNX6_LIMITS_DEG = (
@@ -196,11 +201,18 @@ class Lynx6(DHRobot):
     def _branches(self, T, tol):
         """All (theta1..theta5) candidates from the algebra of Eqs. (A.16)-(A.28).
 
-        Returns (candidates, problems) where problems collects UnreachableErrors.
+        Returns (candidates, problems) where problems collects UnreachableErrors. The
+        arm-plane geometry of each candidate (wrist point ``(wx, wy)`` and ``theta_234``)
+        is kept in ``self``-free form by :meth:`_branches_geom`.
         """
+        cands, problems, _ = self._branches_geom(T, tol)
+        return cands, problems
+
+    def _branches_geom(self, T, tol):
+        """:meth:`_branches` plus, per candidate, ``(wx, wy, phi)`` of its arm plane."""
         a2, a3, a4, d5 = self.a2, self.a3, self.a4, self.d5
         base, _ = self._azimuths(T)
-        cands, problems = [], []
+        cands, problems, geoms = [], [], []
         for t1 in (base, base + math.pi):
             A1 = dh_transform(t1, self.d1, 0.0, math.pi / 2)
             M = np.linalg.solve(A1, T)  # [A_1]^-1 H_5 = A_2 A_3 A_4 A_5  (A.16)-(A.17)
@@ -247,9 +259,43 @@ class Lynx6(DHRobot):
                 t2 = math.atan2(wy, wx) - math.atan2(a3 * math.sin(t3), a2 + a3 * math.cos(t3))
                 t4 = phi - t2 - t3  # (A.26): theta_4 = theta_234 - theta_2 - theta_3
                 cands.append((t1, t2, t3, t4, t5))
+                geoms.append((wx, wy, phi))
                 if s3 == 0.0:
                     break
-        return cands, problems
+        return cands, problems, geoms
+
+    def _onto_limit(self, theta, j, value, geom):
+        """Candidate ``theta`` with joint ``j`` set to ``value`` and the others re-solved.
+
+        Near a stretched elbow the pose fixes ``(theta2, theta3, theta4)`` only to about
+        ``sqrt(eps)`` (a one-parameter family reproduces it to second order), so a joint
+        that the algebra puts a hair beyond its limit is moved onto it and the other two
+        plane joints are re-solved so that the forearm still points at the wrist point
+        and ``theta_234`` is kept: the pose then changes by second-order terms only.
+        """
+        t1, t2, t3, t4, t5 = theta
+        wx, wy, phi = geom
+        a2, a3 = self.a2, self.a3
+        if j == 1:
+            t2n = value
+            t23 = math.atan2(wy - a2 * math.sin(t2n), wx - a2 * math.cos(t2n))
+            t3n = t3 + math.remainder(t23 - t2n - t3, 2 * math.pi)
+            t4n = t4 + math.remainder(phi - t2n - t3n - t4, 2 * math.pi)
+        elif j == 2:
+            t3n = value
+            t2n = t2 + math.remainder(
+                math.atan2(wy, wx) - math.atan2(a3 * math.sin(t3n), a2 + a3 * math.cos(t3n))
+                - t2, 2 * math.pi)
+            t4n = t4 + math.remainder(phi - t2n - t3n - t4, 2 * math.pi)
+        elif j == 3:
+            t4n = value
+            t23 = t2 + t3 + math.remainder(phi - t4n - t2 - t3, 2 * math.pi)
+            t2n = t2 + math.remainder(
+                math.atan2(wy - a3 * math.sin(t23), wx - a3 * math.cos(t23)) - t2, 2 * math.pi)
+            t3n = t23 - t2n
+        else:
+            return theta
+        return (t1, t2n, t3n, t4n, t5)
 
     def ik_branches(self, T, *, tol: float = 1e-9) -> np.ndarray:
         """The geometric branches of the closed form, before joint limits are applied.
@@ -261,6 +307,11 @@ class Lynx6(DHRobot):
         arm. :meth:`ik` is this plus the limits and the FK check.
         """
         T = check_transform(T)
+        from lynxlab.checks import real_scalar
+
+        tol = real_scalar("tol", tol, positive=True)
+        if tol > 0.1:
+            raise ValueError(f"tol must be at most 0.1 (metres and radians), got {tol!r}")
         cands, problems = self._branches(T, tol)
         if not cands:
             raise problems[0]
@@ -277,7 +328,11 @@ class Lynx6(DHRobot):
         Each candidate is mapped into the joint limits (every ``2 pi`` copy inside the
         limits is kept when a joint's range exceeds one turn; for a range of exactly one
         turn, like ``[-pi, pi]``, the two ends count as one angle) and kept only if its
-        FK reproduces ``T`` within ``tol`` (metres and radians).
+        FK reproduces ``T`` within ``tol`` (metres and radians). A joint that the algebra
+        puts beyond a limit by less than :data:`LIMIT_SLACK` (the closed form's precision
+        near a stretched elbow is about 1e-8 rad) is moved onto the limit and the other
+        plane joints re-solved; the FK check then decides, so a pose on a limit is never
+        refused for round-off.
 
         Parameters
         ----------
@@ -305,24 +360,30 @@ class Lynx6(DHRobot):
             If ``T`` is not a rigid 4x4 transform.
         """
         T = check_transform(T)
-        if not (tol > 0 and math.isfinite(tol)):
-            raise ValueError(f"tol must be a positive finite number, got {tol!r}")
-        cands, problems = self._branches(T, tol)
+        from lynxlab.checks import real_scalar
+
+        tol = real_scalar("tol", tol, positive=True)
+        if tol > 0.1:
+            raise ValueError(f"tol must be at most 0.1 (metres and radians), got {tol!r}")
+        cands, problems, geoms = self._branches_geom(T, tol)
         if not cands:
             raise problems[0]
         offsets = np.array([lk.offset for lk in self.links])
         lo, hi = self.qlim
-        sols = []
+        # a joint this close to a limit counts as on it (the solver's own precision near
+        # a stretched elbow is ~1e-8 rad); the FK check below still decides
+        slack = max(tol, LIMIT_SLACK)
+        sols, moved = [], []
         worst = None  # (excess, joint name, value) of the best candidate outside limits
-        for theta in cands:
+        for theta, geom in zip(cands, geoms, strict=True):
             q = _wrap(np.array(theta) - offsets)
-            # every 2*pi copy of each joint inside [lo - tol, hi + tol]
+            # every 2*pi copy of each joint inside [lo - slack, hi + slack]
             choices = []
             for j in range(self.n):
-                ks = np.arange(math.ceil((lo[j] - tol - q[j]) / (2 * math.pi)),
-                               math.floor((hi[j] + tol - q[j]) / (2 * math.pi)) + 1)
+                ks = np.arange(math.ceil((lo[j] - slack - q[j]) / (2 * math.pi)),
+                               math.floor((hi[j] + slack - q[j]) / (2 * math.pi)) + 1)
                 copies = q[j] + 2 * math.pi * ks
-                if len(copies) > 1 and hi[j] - lo[j] <= 2 * math.pi + 2 * tol:
+                if len(copies) > 1 and hi[j] - lo[j] <= 2 * math.pi + 2 * slack:
                     # a range of one turn holds two copies only at its two ends, which are
                     # the same physical angle: keep the one nearest the wrapped value
                     copies = copies[np.argsort(np.abs(copies - q[j]))[:1]]
@@ -330,6 +391,20 @@ class Lynx6(DHRobot):
             if all(len(c) for c in choices):
                 grids = np.meshgrid(*choices, indexing="ij")
                 for qq in np.stack([g.ravel() for g in grids], axis=-1):
+                    excess = np.maximum(np.maximum(lo - qq, qq - hi), 0.0)
+                    plane = [j for j in (1, 2, 3) if excess[j] > 0]
+                    if plane:
+                        # onto the limit, re-solving the other plane joints (the joint
+                        # furthest out first); clipping alone would move the pose by
+                        # first-order terms
+                        j = max(plane, key=lambda i: excess[i])
+                        th = self._onto_limit(tuple(qq + offsets), j,
+                                              float(np.clip(qq[j], lo[j], hi[j]))
+                                              + offsets[j], geom)
+                        qq = np.array(th) - offsets
+                    if excess.max() > tol:
+                        moved.append((len(sols), float(excess.max()), int(np.argmax(excess)),
+                                      q))
                     sols.append(np.clip(qq, lo, hi))
             else:
                 # how far each joint is outside its range, at its best 2*pi copy
@@ -345,8 +420,15 @@ class Lynx6(DHRobot):
         if sols:
             S = np.array(sols)
             dp, dr = pose_error(self.fk(S), T)
-            best_gap = (float(dp.min()), float(dr.min()))
-            S = S[(dp <= tol) & (dr <= tol)]
+            ok = (dp <= tol) & (dr <= tol)
+            plain = np.ones(len(S), bool)
+            for i, exc, j, q_c in moved:
+                plain[i] = False
+                if not ok[i] and (worst is None or exc < worst[0]):
+                    worst = (exc, j, q_c, exc)  # beyond a limit by less than the slack
+            if plain.any():
+                best_gap = (float(dp[plain].min()), float(dr[plain].min()))
+            S = S[ok]
             if len(S):
                 keep = [0]
                 for i in range(1, len(S)):
@@ -395,9 +477,12 @@ class Lynx6(DHRobot):
             raise TypeError("p must be a numeric 3-vector in metres") from None
         if p.shape != (3,):
             raise ValueError(f"p must be a 3-vector (x, y, z) in metres, got shape {p.shape}")
-        for name, v in (("p", p), ("pitch", pitch), ("roll", roll)):
-            if not np.all(np.isfinite(np.asarray(v, dtype=float))):
-                raise ValueError(f"{name} must be finite, got {v!r}")
+        from lynxlab.checks import real_scalar
+
+        if not np.all(np.isfinite(p)):
+            raise ValueError(f"p must be finite, got {p!r}")
+        pitch = real_scalar("pitch", pitch, unit="rad")
+        roll = real_scalar("roll", roll, unit="rad")
         t1 = math.atan2(p[1], p[0]) if math.hypot(p[0], p[1]) > 0 else 0.0
         A1 = dh_transform(t1, self.d1, 0.0, math.pi / 2)
         H1 = np.eye(4)

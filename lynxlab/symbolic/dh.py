@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import re
 from functools import cache
+from types import MappingProxyType
 
 import sympy as sp
 
@@ -174,7 +175,7 @@ def fk_function(table=None, lengths=None):
 #: the thesis writes them). Only entries that are legible in the print are given;
 #: A.8 and A.9 are printed with their rows and columns run together and are not
 #: transcribed (A.10 repeats the entries of A.9).
-PRINTED = {
+PRINTED = MappingProxyType({
     "A.1": "[[c1, 0, s1, 0], [s1, 0, -c1, 0], [0, 1, 0, d1], [0, 0, 0, 1]]",
     "A.2": "[[c2, -s2, 0, a2*c2], [s2, c2, 0, a2*s2], [0, 0, 1, 0], [0, 0, 0, 1]]",
     "A.3": "[[c3, -s3, 0, a3*c3], [s3, c3, 0, a3*s3], [0, 0, 1, 0], [0, 0, 0, 1]]",
@@ -232,11 +233,11 @@ PRINTED = {
     "A.17 right": "[[c5*c234, -s5*c234, -s234, a2*c2 + a3*c23 + a4*c234 - d5*s234],"
                   " [c5*s234, -s5*s234, c234, a2*s2 + a3*s23 + a4*s234 + d5*c234],"
                   " [-s5, -c5, 0, 0], [0, 0, 0, 1]]",
-}
+})
 
 #: Scalar equations of Appendix A as printed: key -> (left side, right side). ``r_ij``,
 #: ``x, y, z`` stand for the entries of H_5 (A.10) and are replaced by the derived ones.
-PRINTED_EQUATIONS = {
+PRINTED_EQUATIONS = MappingProxyType({
     "A.18": ("s1*r11 - c1*r21", "-s5"),
     "A.19": ("s1*r12 - c1*r22", "-c5"),
     "A.20": ("s1*r13 - c1*r23", "0"),
@@ -245,7 +246,7 @@ PRINTED_EQUATIONS = {
     "A.25": ("r32", "-s5*c4*s23 - s5*s4*c23"),
     "A.26 (s4)": ("s4", "(c1*r12 + s1*r22 + s5*c4*c23)/(s5*s23)"),
     "A.26 (c4)": ("c4", "(r32 + s5*s4*c23)/(s5*s23)"),
-}
+})
 
 _SHORT = re.compile(r"\b([cs])(\d+)\b")
 

@@ -13,6 +13,7 @@ Load-torque sign: ``D`` acts in the positive-theta direction (eqs. 2.24, 3.13, 3
 from __future__ import annotations
 
 from functools import lru_cache
+from types import MappingProxyType
 
 import sympy as sp
 
@@ -36,7 +37,8 @@ __all__ = [
 s = sp.Symbol("s")
 Jm, Bm, Kb, Kt, Ra, La, gr = sp.symbols("J_m B_m K_b K_t R_a L_a gr", positive=True)
 #: Parameter name (as in DCMotor) -> sympy symbol.
-MOTOR_SYMBOLS = {"Jm": Jm, "Bm": Bm, "Kb": Kb, "Kt": Kt, "Ra": Ra, "La": La, "gr": gr}
+MOTOR_SYMBOLS = MappingProxyType(
+    {"Jm": Jm, "Bm": Bm, "Kb": Kb, "Kt": Kt, "Ra": Ra, "La": La, "gr": gr})
 
 _Theta, _I, _V, _D = sp.symbols("Theta I V D")
 
