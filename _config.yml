@@ -14,10 +14,13 @@ exclude_patterns:
   - binder
   - lynxlab
   - .ci
+  - book/_ext
 
 execute:
-  # The build executes every notebook (they are committed without outputs).
-  execute_notebooks: force
+  # The build executes the notebooks (they are committed without outputs). `cache`
+  # re-executes only notebooks whose code changed (jupyter-cache in _build/.jupyter_cache);
+  # CI and `python3 tasks.py test` override it with `force` (.ci/jb_build.py --execute).
+  execute_notebooks: cache
   timeout: 300
   allow_errors: false
   raise_on_error: true
@@ -54,6 +57,9 @@ repository:
   branch: main
 
 sphinx:
+  local_extensions:
+    # offline MathJax, favicon, no thebe, no duplicate scripts, LYNXLAB_OUTPUT=static
+    lynxlab_book: book/_ext
   extra_extensions:
     - sphinx.ext.autodoc
     - sphinx.ext.napoleon
@@ -65,4 +71,10 @@ sphinx:
     napoleon_google_docstring: false
     napoleon_numpy_docstring: true
     suppress_warnings: ["myst.header"]
+    # Markdown that a cell prints (IPython.display.Markdown) is parsed as MyST, so its
+    # $...$ and $$...$$ become maths like the prose's.
+    nb_render_markdown_format: myst
+    # MathJax typesets only these classes (MyST marks the rest ignored); cell outputs are
+    # added, so LaTeX in HTML outputs (python-control's transfer functions) is typeset.
+    myst_mathjax_classes: "tex2jax_process|mathjax_process|math|output_area|cell_output"
     html_show_copyright: true

@@ -2,6 +2,7 @@
 """One entry point for everything the course needs, on any machine with python3.
 
     python3 tasks.py book    # build the executed static book into _build/html
+                             # (re-runs only changed notebooks; --force runs them all)
     python3 tasks.py test    # the whole test suite (package, notebooks, book with -W)
     python3 tasks.py lab     # open the notebooks in JupyterLab
     python3 tasks.py bench   # run the benchmarks
@@ -34,10 +35,25 @@ def _run(*cmd, env=None, check=True) -> int:
     return subprocess.run([str(c) for c in cmd], cwd=ROOT, env=env, check=check).returncode
 
 
+#: The course kernel always draws with matplotlib's inline backend: a kernel that inherits
+#: MPLBACKEND=Agg (from a CI job, a shell profile) shows no figure at all, in the book
+#: build and in JupyterLab alike.
+KERNEL_ENV = {"MPLBACKEND": "module://matplotlib_inline.backend_inline"}
+
+
+def _kernel_install_args() -> list[str]:
+    args = ["-m", "ipykernel", "install", "--sys-prefix", "--name", "python3",
+            "--display-name", "Python 3 (lynxlab)"]
+    for key, value in KERNEL_ENV.items():
+        args += ["--env", key, value]
+    return args
+
+
 def _fingerprint() -> str:
     h = hashlib.sha256()
     for name in ("environment.txt", "pyproject.toml"):
         h.update((ROOT / name).read_bytes())
+    h.update(" ".join(_kernel_install_args()).encode())
     return h.hexdigest()
 
 
@@ -52,8 +68,7 @@ def ensure_env() -> dict:
         _run(PY, "-m", "pip", "install", "--quiet", "--no-deps", "-e", ".")
         # The notebooks name the kernel "python3": make that this environment's Python,
         # whatever kernels the machine or the user already has.
-        _run(PY, "-m", "ipykernel", "install", "--sys-prefix", "--name", "python3",
-             "--display-name", "Python 3 (lynxlab)")
+        _run(PY, *_kernel_install_args())
         STAMP.write_text(_fingerprint())
     env = dict(os.environ)
     env["PATH"] = f"{BIN}{os.pathsep}{env.get('PATH', '')}"
@@ -65,24 +80,39 @@ def ensure_env() -> dict:
     # runs two notebooks at once.
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         env.setdefault(var, "1")
-    env.setdefault("MPLBACKEND", "Agg")
+    # No MPLBACKEND here: kernels choose the inline backend (KERNEL_ENV), and scripts and
+    # the test process fall back to Agg by themselves on a machine without a display.
+    env.pop("MPLBACKEND", None)
     env.pop("PYTHONPATH", None)
     return env
 
 
-def build_book(env: dict, out: Path | None = None) -> int:
-    """Execute every notebook and build the HTML book, warnings as errors."""
+def build_book(env: dict, out: Path | None = None, *, execute: str = "force") -> int:
+    """Build the HTML book, warnings as errors.
+
+    ``execute="force"`` runs every notebook (CI, the tests); ``"cache"`` re-runs only the
+    notebooks whose code changed since the last build (jupyter-cache, in
+    ``_build/.jupyter_cache``) and reuses the stored outputs of the others.
+    """
     # .ci/jb_build.py is `jupyter-book build` with Sphinx's parallel read (2 jobs), so
     # two notebooks execute at once.
-    cmd = [PY, ROOT / ".ci" / "jb_build.py", "build", ".", "-W", "--keep-going", "--all"]
+    cmd = [PY, ROOT / ".ci" / "jb_build.py", "--execute", execute, "build", ".", "-W",
+           "--keep-going"]
+    if execute == "force":
+        cmd.append("--all")
     if out is not None:
         cmd += ["--path-output", out]
     return _run(*cmd, env=env, check=False)
 
 
 def cmd_book(args) -> int:
+    """``book [--force]``: build the course, re-executing only changed notebooks."""
+    unknown = [a for a in args if a != "--force"]
+    if unknown:
+        print(f"book: unknown option(s) {unknown}; allowed: --force")
+        return 2
     env = ensure_env()
-    rc = build_book(env)
+    rc = build_book(env, execute="force" if "--force" in args else "cache")
     if rc == 0:
         print(f"\nThe course is in {ROOT / '_build' / 'html' / 'index.html'}")
     return rc

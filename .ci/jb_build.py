@@ -5,7 +5,10 @@ parallel-read safe, but the ``jupyter-book`` command line has no ``-j``. This sh
 passes ``jobs`` to the same ``build_sphinx`` call the command line makes, then runs
 the unchanged command line:
 
-    python .ci/jb_build.py [--jobs N] build . -W --keep-going --all
+    python .ci/jb_build.py [--jobs N] [--execute force|cache|off] build . -W --keep-going --all
+
+``--execute`` overrides ``execute.execute_notebooks`` of ``_config.yml`` for this build
+(``cache`` for an instructor's rebuild, ``force`` for CI and the tests).
 """
 
 import functools
@@ -17,8 +20,20 @@ import jupyter_book.sphinx as jb_sphinx
 
 args = sys.argv[1:]
 jobs = min(os.cpu_count() or 1, 2)
-if args[:1] == ["--jobs"]:
-    jobs, args = int(args[1]), args[2:]
+execute = None
+while args[:1] in (["--jobs"], ["--execute"]):
+    if args[0] == "--jobs":
+        jobs = int(args[1])
+    else:
+        execute = args[1]
+        if execute not in ("force", "cache", "off", "auto"):
+            sys.exit(f"--execute must be force, cache, off or auto, got {execute!r}")
+    args = args[2:]
+_build = jb_sphinx.build_sphinx
+if execute is not None:
+    def _build(*a, _inner=_build, **kw):
+        kw["confoverrides"] = {**(kw.get("confoverrides") or {}), "nb_execution_mode": execute}
+        return _inner(*a, **kw)
 if jobs > 1:
     # sphinx-external-toc always loads sphinx_multitoc_numbering, which declares no
     # parallel safety, so Sphinx would warn (fatal under -W) and read serially. Its only
@@ -34,6 +49,7 @@ if jobs > 1:
         return {**meta, "parallel_read_safe": True, "parallel_write_safe": True}
 
     _mtn.setup = _parallel_safe_setup
-    # the command line imports build_sphinx from jupyter_book.sphinx when it runs
-    jb_sphinx.build_sphinx = functools.partial(jb_sphinx.build_sphinx, jobs=jobs)
+    _build = functools.partial(_build, jobs=jobs)
+# the command line imports build_sphinx from jupyter_book.sphinx when it runs
+jb_sphinx.build_sphinx = _build
 sys.exit(jb_cli.main(args, standalone_mode=True))

@@ -17,13 +17,13 @@ band is +-2 % of the step size. What cannot be measured is NaN, with the ``reaso
 
 from __future__ import annotations
 
-import html
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from .checks import real_scalar
+from .tables import Table
 
 __all__ = ["StepMetrics", "step_metrics", "CompareTable", "compare_table"]
 
@@ -240,23 +240,24 @@ class CompareTable:
                         _diff(ours, theirs), str(note)])
         return out
 
+    def table(self):
+        """The same rows as a :class:`lynxlab.tables.Table` (the one renderer).
+
+        A column with no values is left out when its header is empty or the generated
+        "diff" (e.g. a diff column between two texts): an empty column says nothing.
+        """
+        cells = self.cells()
+        keep = [j for j, h in enumerate(self.headers)
+                if any(c[j] for c in cells) or h.strip() not in ("", "diff")]
+        return Table(tuple(self.headers[j] for j in keep),
+                     tuple(tuple(c[j] for j in keep) for c in cells), self.title, self.fmt)
+
     def to_markdown(self) -> str:
         """A GitHub-style markdown table (with the title as a bold line above it)."""
-        lines = [f"**{self.title}**", ""] if self.title else []
-        lines.append("| " + " | ".join(self.headers) + " |")
-        lines.append("|" + "|".join("---" for _ in self.headers) + "|")
-        for c in self.cells():
-            lines.append("| " + " | ".join(x.replace("|", "\\|") for x in c) + " |")
-        return "\n".join(lines)
+        return self.table().to_markdown()
 
     def _repr_html_(self) -> str:
-        esc = html.escape
-        head = "".join(f"<th>{esc(h)}</th>" for h in self.headers)
-        body = "".join(
-            "<tr>" + "".join(f"<td>{esc(x)}</td>" for x in c) + "</tr>" for c in self.cells()
-        )
-        cap = f"<caption>{esc(self.title)}</caption>" if self.title else ""
-        return f"<table>{cap}<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+        return self.table()._repr_html_()
 
     def _repr_markdown_(self) -> str:
         return self.to_markdown()

@@ -1,34 +1,19 @@
 """Build the whole book the way an instructor does, warnings as errors.
 
 The build executes every notebook (they are committed without outputs), so a
-broken cell anywhere fails this test. Skip it locally with ``-m "not book"``.
+broken cell anywhere fails this test. Skip it locally with ``-m "not book"``. The
+build itself is the session fixture ``built_book`` (``conftest.py``); what a reader sees
+in a browser is checked in ``test_browser_book.py``.
 """
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
+import json
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-@pytest.fixture(scope="module")
-def built_book(tmp_path_factory):
-    out = tmp_path_factory.mktemp("book")
-    env = dict(os.environ)
-    env.setdefault("JUPYTER_PATH", str(Path(sys.prefix) / "share" / "jupyter"))
-    proc = subprocess.run(
-        [sys.executable, str(ROOT / ".ci" / "jb_build.py"), "build", str(ROOT), "-W",
-         "--keep-going", "--all", "--path-output", str(out)],
-        cwd=ROOT, env=env, capture_output=True, text=True,
-    )
-    log = proc.stdout[-20000:] + proc.stderr[-20000:]
-    assert proc.returncode == 0, f"book build failed:\n{log}"
-    return out / "_build" / "html"
 
 
 @pytest.mark.book
@@ -52,3 +37,37 @@ def test_book_pages_hold_executed_outputs_and_no_tracebacks(built_book):
         assert "You can open the visualizer" not in html, page
     intro = (built_book / "book" / "01_introduction.html").read_text(encoding="utf-8")
     assert "cell_output" in intro
+
+
+def _image_outputs(nb: dict) -> int:
+    return sum(1 for c in nb["cells"] if c["cell_type"] == "code" for o in c.get("outputs", [])
+               if any(k.startswith("image/") for k in o.get("data", {})))
+
+
+def _figure_cells(nb: dict) -> int:
+    """Code cells whose source makes a matplotlib figure (what a reader expects to see)."""
+    words = ("plt.", "figure(", "subplots(", "static_figure", ".plot(", "fig")
+    return sum(1 for c in nb["cells"] if c["cell_type"] == "code"
+               and any(w in "".join(c["source"]) for w in words))
+
+
+@pytest.mark.book
+def test_executed_notebooks_hold_their_figures(built_book, executed_notebooks):
+    """Every notebook that draws leaves images; no figure is left as its text repr."""
+    images, empty, reprs = 0, [], []
+    for src in sorted((ROOT / "book").rglob("*.ipynb")):
+        rel = src.relative_to(ROOT).with_suffix(".ipynb")
+        done = json.loads((executed_notebooks / rel).read_text(encoding="utf-8"))
+        n = _image_outputs(done)
+        images += n
+        if _figure_cells(json.loads(src.read_text(encoding="utf-8"))) and n == 0:
+            empty.append(str(rel))
+        for c in done["cells"]:
+            for o in c.get("outputs", []):
+                data = o.get("data", {})
+                text = "".join(data.get("text/plain", "")) + "".join(o.get("text", ""))
+                if "<Figure size" in text and not any(k.startswith("image/") for k in data):
+                    reprs.append(f"{rel}: {text.strip()[:60]}")
+    assert not empty, f"notebooks that draw but produced no image: {empty}"
+    assert not reprs, f"figures shown as text instead of a picture: {reprs}"
+    assert images >= 58, f"only {images} figures in the whole book"

@@ -1,0 +1,47 @@
+"""Shared fixtures: the built book (one build per test session).
+
+``built_book`` builds the whole book the way CI does (every notebook executed, warnings
+as errors) into a temporary folder and yields its ``_build/html``. Set
+``LYNXLAB_BUILT_BOOK`` to an existing ``.../_build/html`` to test a book you built
+already (``python3 tasks.py book`` writes ``_build/html``); CI never sets it.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+#: screenshots the browser tests leave for a person to look at
+SCREENSHOTS = ROOT / "_build" / "screenshots"
+
+
+@pytest.fixture(scope="session")
+def built_book(tmp_path_factory) -> Path:
+    given = os.environ.get("LYNXLAB_BUILT_BOOK")
+    if given:
+        html = Path(given)
+        if not (html / "index.html").is_file():
+            raise FileNotFoundError(f"LYNXLAB_BUILT_BOOK={given} holds no index.html")
+        return html
+    out = tmp_path_factory.mktemp("book")
+    env = dict(os.environ)
+    env.setdefault("JUPYTER_PATH", str(Path(sys.prefix) / "share" / "jupyter"))
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / ".ci" / "jb_build.py"), "--execute", "force", "build",
+         str(ROOT), "-W", "--keep-going", "--all", "--path-output", str(out)],
+        cwd=ROOT, env=env, capture_output=True, text=True,
+    )
+    log = proc.stdout[-20000:] + proc.stderr[-20000:]
+    assert proc.returncode == 0, f"book build failed:\n{log}"
+    return out / "_build" / "html"
+
+
+@pytest.fixture(scope="session")
+def executed_notebooks(built_book) -> Path:
+    """``_build/jupyter_execute``: the notebooks as the build executed them."""
+    return built_book.parent / "jupyter_execute"
