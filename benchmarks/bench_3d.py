@@ -5,19 +5,25 @@
 Prints the size of a pose embed and of an animation embed (bytes of page HTML; the
 viewer asset is shared by the whole book), then, in headless Chromium on loopback:
 the delay from a Python-side ``set_pose`` to the browser having drawn the new frame
-through the widget comm (JupyterLab) and through the loopback meshcat server.
-Numbers only; nothing is asserted.
+through the widget comm (JupyterLab, what every kernel uses) and through the loopback
+meshcat server (plain scripts). Numbers only; nothing is asserted. The browser harness
+is the test suite's (``tests/browser.py``).
 """
 
 from __future__ import annotations
 
 import statistics
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from lynxlab.viz.arm3d import Arm3D
 from lynxlab.viz.static_embed import viewer_js
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
 
 N = 8
 POSES = [np.radians([120.0 * np.sin(k), 66.0, 100.0 * np.cos(k), 45.0, 15.0 * k])
@@ -28,21 +34,24 @@ def sizes() -> None:
     pose = Arm3D(mode="static", frames=True).show(np.radians([120, 66, 100, 45, 15]))
     t = np.linspace(0.0, 3.0, 3001)
     q = np.radians([120, 66, 100, 45, 15]) * (1 - np.exp(-t[:, None] / 0.3))
-    anim = Arm3D(mode="static").animate(t, q)
+    movie = Arm3D(mode="static")
+    anim = movie.animate(t, q)
+    pb = movie.playback
     print(f"static pose embed:       {pose.nbytes / 1024:6.1f} KiB of page")
-    print(f"static animation embed:  {anim.nbytes / 1024:6.1f} KiB of page (3 s, 90 frames)")
+    print(f"static animation embed:  {anim.nbytes / 1024:6.1f} KiB of page "
+          f"(t = 0-{pb.t1:.2f} s at speed {pb.speed:g}: {pb.play_seconds:.1f} s on screen)")
     print(f"shared viewer asset:     {len(viewer_js().encode()) / 1024:6.1f} KiB (once per book)")
 
 
 def widget_latency() -> list[float]:
-    from lynxlab.viz._livecheck import LabSession
+    from browser import LabSession
 
     cells = ["import numpy as np\nfrom lynxlab.viz.arm3d import Arm3D\n"
              "arm = Arm3D(mode='widget')\narm.show(np.zeros(5))"]
     cells += [f"arm.set_pose(np.array({list(map(float, q))}))" for q in POSES]
     out = []
     with LabSession(cells) as lab:
-        b = lab.browser
+        b = lab.page
         lab.run_first_render()
         for k in range(1, N + 1):
             lab.run_next_cell()
@@ -58,13 +67,14 @@ def widget_latency() -> list[float]:
 
 
 def server_latency() -> list[float]:
-    from lynxlab.viz._cdp import Chromium
+    from browser import Browser
 
     arm = Arm3D(mode="server")
     out = []
     try:
         arm.show(np.zeros(5))
-        with Chromium(700, 500) as b:
+        with Browser() as browser:
+            b = browser.page(700, 500)
             b.goto(arm.url)
             b.wait_for("window.viewer && window.viewer.scene_tree.find(['meshcat','lynx6',"
                        "'frame_5']).object.position.x > 0.2")

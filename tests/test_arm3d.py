@@ -14,6 +14,7 @@ import sys
 import textwrap
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -46,6 +47,9 @@ def _objects(buffers) -> dict[str, dict]:
 
 class Recorder:
     """Stands in for a live sink: records what would be sent."""
+
+    closed = False
+    caption = ""
 
     def __init__(self):
         self.sent = []
@@ -246,7 +250,7 @@ def test_animation_tracks_reproduce_fk_at_the_key_times():
     t = np.linspace(0.0, 3.0, 3001)
     q = DESIRED * (1 - np.exp(-t[:, None] / 0.4))
     arm = Arm3D(mode="static")
-    view = arm.animate(t, q, fps=20)
+    view = arm.animate(t, q, fps=20, speed=1.0, trim=False, hold=0.0)
     anim = [c for c in _cmds(arm.state.buffers()) if c["type"] == "set_animation"][0]
     assert anim["options"]["repetitions"] == float("inf")
     base = arm.arms[0].base
@@ -281,6 +285,63 @@ def test_long_trajectory_is_capped_and_stays_small():
     assert view.nbytes < 100_000
     arm.set_pose(np.zeros(5))  # a pose stops the animation
     assert not arm.state.has_animation
+
+
+def _clip_keys(arm):
+    anim = [c for c in _cmds(arm.state.buffers()) if c["type"] == "set_animation"][0]
+    clip = anim["animations"][0]["clip"]
+    return clip, {tr["name"]: tr["keys"] for tr in clip["tracks"]}
+
+
+def test_a_fast_step_response_is_slowed_down_trimmed_and_the_caption_says_so():
+    """A 0.1 s move in a 3 s record: played slowly, idle tail cut, the rate in the caption."""
+    t = np.linspace(0.0, 3.0, 3001)
+    q = DESIRED * (1 - np.exp(-t[:, None] / 0.03))  # 95 % of the move within 0.09 s
+    arm = Arm3D(mode="static")
+    view = arm.animate(t, q)
+    pb = arm.playback
+    assert 0.1 < pb.t1 < 0.3 and pb.trimmed > 2.5  # the still tail is left out
+    assert pb.speed <= 1 / 10 and pb.play_seconds >= 3.0  # slow motion, >= 3 s on screen
+    clip, tracks = _clip_keys(arm)
+    keys = tracks[".quaternion"]
+    # on screen the shown part lasts shown / speed seconds, then the 1 s hold
+    assert keys[-2]["time"] / clip["fps"] == pytest.approx(pb.play_seconds, rel=1e-3)
+    assert (keys[-1]["time"] - keys[-2]["time"]) / clip["fps"] == pytest.approx(1.0, rel=1e-3)
+    assert keys[-1]["value"] == keys[-2]["value"]  # the hold is the final pose
+    assert len(keys) >= 60  # a keyframe every 1/30 s of playback, not of trajectory
+    n = round(1 / pb.speed)
+    assert f"Played at 1/{n} speed" in view.caption  # the rate used is the rate stated
+    assert f"t = 0.00\u2013{pb.t1:.2f} s" in view.caption and "left out" in view.caption
+    # a real-time request is honoured and said
+    view = Arm3D(mode="static").animate(t, q, speed=1.0, trim=False)
+    assert "Played in real time: t = 0.00\u20133.00 s" in view.caption
+    # and the old behaviour (the whole 3 s at real time) is what the issue complained of
+    for bad in ("fast", -1.0, 0.0, np.nan):
+        with pytest.raises(ValueError, match="speed"):
+            Arm3D(mode="static").animate(t, q, speed=bad)
+    with pytest.raises(ValueError, match="hold"):
+        Arm3D(mode="static").animate(t, q, hold=-1)
+
+
+def test_playback_plan_rates_and_motion_end():
+    from lynxlab.viz.playback import RATES, motion_end, plan, rate_text
+
+    t = np.linspace(0.0, 2.0, 201)
+    q = np.outer(np.clip(t / 0.5, 0, 1), np.ones(5))  # a ramp that ends at 0.5 s
+    assert motion_end(t, q) == pytest.approx(0.5, abs=0.011)
+    p = plan(t, q)
+    assert p.t1 == pytest.approx(0.6, abs=0.011) and p.speed == RATES[4] == 1 / 5
+    assert p.play_seconds == pytest.approx(3.0, abs=0.06)
+    assert plan(t, q, trim=False).t1 == 2.0 and plan(t, q, trim=False).speed == 1 / 2
+    assert plan(3 * t, q, trim=False).speed == 1.0  # 6 s: real time
+    assert plan(t, np.zeros((201, 5))).t1 == 2.0  # nothing moves: nothing to trim
+    assert plan(t, q, loop=False).hold == 0.0
+    assert [rate_text(x) for x in (1, 0.5, 0.1, 2, 0.3)] == [
+        "in real time", "at 1/2 speed", "at 1/10 speed", "at 2\u00d7 speed", "at 0.3\u00d7 speed"]
+    with pytest.raises(ValueError, match="still"):
+        plan(t, q, still=0)
+    with pytest.raises(ValueError, match="min_play"):
+        plan(t, q, min_play=np.inf)
 
 
 # -- static embeds ---------------------------------------------------------------------------
@@ -322,35 +383,46 @@ def test_ik_branches_side_by_side():
 
 # -- modes ---------------------------------------------------------------------------------
 def test_mode_choice_and_overrides(monkeypatch):
-    monkeypatch.delenv("LYNXLAB_3D_MODE", raising=False)
-    for k in arm3d._REMOTE_HINTS:
-        monkeypatch.delenv(k, raising=False)
-    monkeypatch.setattr(arm3d, "_in_kernel", lambda: True)
-    monkeypatch.setattr(arm3d, "_parent_cmdline", lambda: "/usr/bin/python jupyter-lab")
-    assert auto_mode() == "server"  # local kernel: loopback server
-    monkeypatch.setattr(arm3d, "_parent_cmdline",
+    from lynxlab.viz import context
+
+    for var in ("LYNXLAB_3D_MODE", "LYNXLAB_OUTPUT"):
+        monkeypatch.delenv(var, raising=False)
+    monkeypatch.setattr(context, "in_kernel", lambda: False)
+    assert auto_mode() == "server"  # a plain script: meshcat's server (a browser tab)
+    monkeypatch.setattr(context, "in_kernel", lambda: True)
+    for parent in ("/usr/bin/python /usr/bin/jupyter-lab", "python -m jupyter_server",
+                   "/usr/bin/python3 -m ipykernel_launcher", ""):
+        monkeypatch.setattr(context, "_parent_cmdline", lambda p=parent: p)
+        assert auto_mode() == "widget", parent  # every live kernel: widget comm, no port
+    monkeypatch.setattr(context, "_parent_cmdline",
                         lambda: "/x/.venv/bin/python /x/.venv/bin/jupyter-book build .")
     assert auto_mode() == "static"  # a book build without the extension: still static
-    monkeypatch.setattr(arm3d, "_parent_cmdline", lambda: "python -m jupyter nbconvert")
+    monkeypatch.setattr(context, "_parent_cmdline", lambda: "python -m jupyter nbconvert")
     assert auto_mode() == "static"
-    monkeypatch.setattr(arm3d, "_parent_cmdline", lambda: "/usr/bin/python jupyter-lab")
-    monkeypatch.setenv("BINDER_REQUEST", "v2/gh/x/y/main")
-    assert auto_mode() == "widget"  # no port reachable: widget comm
-    monkeypatch.delenv("BINDER_REQUEST")
-    monkeypatch.setenv("JUPYTERHUB_SERVICE_PREFIX", "/user/x/")
+    monkeypatch.setenv("LYNXLAB_OUTPUT", "live")  # forced live under an executor
     assert auto_mode() == "widget"
-    set_default_mode("static")
+    monkeypatch.setenv("LYNXLAB_OUTPUT", "static")
+    monkeypatch.setattr(context, "_parent_cmdline", lambda: "/usr/bin/jupyter-lab")
+    assert auto_mode() == "static"  # the book's variable wins over a live kernel ...
+    set_default_mode("server")
     try:
-        assert auto_mode() == "static"
-        monkeypatch.setenv("LYNXLAB_3D_MODE", "widget")  # the environment wins
+        assert auto_mode() == "static"  # ... and over the session default
+        monkeypatch.delenv("LYNXLAB_OUTPUT")
+        assert auto_mode() == "server"
+        monkeypatch.setenv("LYNXLAB_3D_MODE", "widget")  # the 3D variable wins over all
         assert auto_mode() == "widget"
     finally:
         set_default_mode(None)
     monkeypatch.setenv("LYNXLAB_3D_MODE", "bogus")
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="mode"):
         auto_mode()
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="mode"):
         Arm3D(mode="vr")
+    monkeypatch.delenv("LYNXLAB_3D_MODE")
+    monkeypatch.setenv("LYNXLAB_OUTPUT", "pictures")
+    with pytest.raises(ValueError, match="LYNXLAB_OUTPUT"):
+        auto_mode()
+    assert not hasattr(arm3d, "_in_kernel") and not hasattr(arm3d, "_headless_executor")
 
 
 def test_sphinx_extension_selects_static_mode_and_ships_the_viewer(tmp_path, monkeypatch):
@@ -359,7 +431,10 @@ def test_sphinx_extension_selects_static_mode_and_ships_the_viewer(tmp_path, mon
     from lynxlab.viz import sphinx_meshcat
     from lynxlab.viz.static_embed import ASSET_NAME, viewer_js
 
-    monkeypatch.setenv("LYNXLAB_3D_MODE", "server")  # restored after the test
+    # setenv (not delenv, which records nothing for an unset variable) so that what
+    # setup() writes into os.environ is undone after the test
+    monkeypatch.setenv("LYNXLAB_3D_MODE", "server")
+    monkeypatch.setenv("LYNXLAB_OUTPUT", "live")
     events, js = {}, []
     app = SimpleNamespace(connect=lambda ev, fn: events.setdefault(ev, fn),
                           add_js_file=js.append, outdir=str(tmp_path),
@@ -367,6 +442,7 @@ def test_sphinx_extension_selects_static_mode_and_ships_the_viewer(tmp_path, mon
     meta = sphinx_meshcat.setup(app)
     assert meta["parallel_read_safe"]
     assert os.environ["LYNXLAB_3D_MODE"] == "static" and auto_mode() == "static"
+    assert os.environ["LYNXLAB_OUTPUT"] == "static"  # the tuners' switch too
     events["builder-inited"](app)
     asset = tmp_path / "_static" / ASSET_NAME
     assert asset.read_text() == viewer_js()
@@ -398,6 +474,95 @@ def test_widget_protocol_sends_the_library_once_and_the_scene_per_view(monkeypat
     data = bundle[0] if isinstance(bundle, tuple) else bundle  # (data, metadata) is allowed
     assert "application/vnd.jupyter.widget-view+json" in data
     assert "text/html" in Arm3D(mode="static")._repr_mimebundle_()
+
+
+class _FakeShell:
+    """An IPython kernel shell as meshcat_widget sees it: parent header, post_run_cell."""
+
+    kernel = object()
+
+    def __init__(self):
+        self.parent, self.hooks = {}, []
+        self.events = SimpleNamespace(register=lambda name, fn: self.hooks.append((name, fn)))
+
+    def get_parent(self):
+        return self.parent
+
+    def run(self, cell_id, code):
+        """Run ``code()`` as the notebook cell ``cell_id`` (None: a frontend with no ids)."""
+        self.parent = {"header": {"msg_id": f"m{time.time_ns()}"},
+                       "metadata": {} if cell_id is None else {"cellId": cell_id}}
+        out = code()
+        if hasattr(out, "_repr_mimebundle_"):  # the displayhook shows the last value
+            out._repr_mimebundle_()
+        for name, fn in list(self.hooks):
+            if name == "post_run_cell":
+                fn(None)
+        return out
+
+
+@pytest.fixture
+def fake_kernel(monkeypatch):
+    from lynxlab.viz import context, meshcat_widget
+
+    shell = _FakeShell()
+    monkeypatch.setattr(context, "in_kernel", lambda: True)
+    monkeypatch.setattr(meshcat_widget, "_shell", lambda: shell)
+    for name in ("_BY_CELL", "_THIS_RUN"):
+        monkeypatch.setattr(meshcat_widget, name, {})
+    monkeypatch.setattr(meshcat_widget, "_HOOKED", [])
+    monkeypatch.setattr(arm3d, "_default_arm", None)
+    monkeypatch.delenv("LYNXLAB_3D_MODE", raising=False)
+    monkeypatch.delenv("LYNXLAB_OUTPUT", raising=False)
+    monkeypatch.setattr(context, "_parent_cmdline", lambda: "/usr/bin/jupyter-lab")
+    return shell
+
+
+def test_rerunning_a_cell_replaces_its_widget_instead_of_adding_one(fake_kernel):
+    from lynxlab.viz.meshcat_widget import live_widgets
+
+    sh = fake_kernel
+    ns = {}
+
+    def make():
+        ns["arm"] = Arm3D()  # automatic mode in a (fake) kernel: the widget
+        return ns["arm"].show(np.zeros(5))
+
+    w1 = sh.run("cell-a", make)
+    assert ns["arm"].mode == "widget" and not w1.closed
+    sh.run("cell-b", lambda: ns["arm"].set_pose(DESIRED))  # moves it, shows nothing
+    w2 = sh.run("cell-a", make)  # Run the first cell again
+    assert w2 is not w1 and w1.closed and not w2.closed
+    mine = [w for w in live_widgets() if w in (w1, w2)]
+    assert mine == [w2]  # one live scene for the cell, not two
+    # the same scene shown again by its cell is kept
+    assert sh.run("cell-a", lambda: ns["arm"].show()) is w2 and not w2.closed
+    # the shared default scene survives re-runs of the cells that show it
+    d1 = sh.run("cell-c", lambda: arm3d.show(np.zeros(5)))
+    d2 = sh.run("cell-c", lambda: arm3d.show(DESIRED))
+    assert d1 is d2 and not d1.closed
+    # a widget two cells show stays while one of them still shows it
+    shared = Arm3D()
+    sh.run("cell-d", shared.show)
+    sh.run("cell-e", shared.show)
+    sh.run("cell-d", lambda: Arm3D().show())
+    assert not shared.widget().closed
+    sh.run("cell-e", lambda: None)  # edited to show nothing: its old scene goes
+    assert shared._sink.closed
+    assert not shared.widget().closed  # shown again later: a new widget, not a dead one
+    # a frontend that sends no cell id: nothing is closed
+    n1 = sh.run(None, lambda: Arm3D().show())
+    sh.run(None, lambda: Arm3D().show())
+    assert not n1.closed
+
+
+def test_widget_caption_follows_the_scene(fake_kernel):
+    arm = Arm3D()
+    t = np.linspace(0, 1, 101)
+    w = fake_kernel.run("c", lambda: arm.animate(t, np.outer(t, DESIRED), caption="PID"))
+    assert w.caption.startswith("PID Played at 1/") and "speed" in w.caption
+    arm.set_pose(np.radians([0.0, -60.0, 0.0, 0.0, 0.0]))  # the animation stops, q2 is out
+    assert "Played" not in w.caption and "q2" in w.caption
 
 
 # -- server: loopback only, no orphans -------------------------------------------------------
@@ -449,6 +614,28 @@ def test_server_listens_on_loopback_only_and_serves_the_viewer():
         srv.close()
     assert _gone(srv.pid)
     assert srv not in running_servers()
+
+
+def test_dropping_the_last_reference_to_a_server_scene_stops_its_server():
+    import gc
+
+    from lynxlab.viz.meshcat_server import find_server_processes, running_servers
+
+    arm = Arm3D(mode="server")
+    arm.show(np.zeros(5))
+    pid = arm._sink.pid
+    assert pid in [p for p, _ in find_server_processes()]
+    del arm
+    gc.collect()
+    assert _gone(pid), "the meshcat server outlived its Arm3D"
+    assert pid not in [p for p, _ in find_server_processes()]
+    assert pid not in [s.pid for s in running_servers()]
+    closed = Arm3D(mode="server")
+    closed.show()
+    pid = closed._sink.pid
+    closed.close()
+    closed.close()  # idempotent
+    assert _gone(pid) and closed.url is None
 
 
 _CHILD = textwrap.dedent("""
@@ -515,6 +702,51 @@ def test_no_orphan_server_after_a_kernel_shuts_down(how):
     while find_server_processes(marker) and time.monotonic() < deadline:
         time.sleep(0.1)
     assert find_server_processes(marker) == []
+
+
+def test_a_live_kernel_uses_the_widget_and_opens_no_port():
+    """JupyterLab's kernel (LYNXLAB_OUTPUT=live stands for a browser): no server, no port."""
+    from browser import listening_ports
+    from jupyter_client.manager import KernelManager
+
+    from lynxlab.viz.meshcat_server import find_server_processes
+
+    tag = f"kernel-widget-{os.getpid()}-{time.time_ns()}"
+    env = dict(os.environ, LYNXLAB_TEST_MARKER=tag, LYNXLAB_OUTPUT="live")
+    env.pop("LYNXLAB_3D_MODE", None)
+    km = KernelManager(kernel_name="python3")
+    km.start_kernel(env=env)
+    kc = km.client()
+    kc.start_channels()
+    try:
+        kc.wait_for_ready(timeout=60)
+        kpid = km.provisioner.process.pid
+        kc.execute_interactive("import numpy as np\nfrom lynxlab.viz import arm3d", timeout=60)
+        before = listening_ports(kpid)
+        out = []
+        code = ("a = arm3d.Arm3D(); v = a.show(np.zeros(5)); a.set_pose(np.ones(5) * 0.3)\n"
+                "b = arm3d.animate(np.linspace(0, 1, 11), np.zeros((11, 5)))\n"
+                "print(a.mode, arm3d.default_arm().mode, a.url)")
+        kc.execute_interactive(code, timeout=60, output_hook=out.append)
+        text = "".join(m["content"].get("text", "") for m in out
+                       if m["header"]["msg_type"] == "stream")
+        assert text.split() == ["widget", "widget", "None"], text
+        assert listening_ports(kpid) == before  # the kernel's own ZMQ ports only
+        assert find_server_processes(f"LYNXLAB_TEST_MARKER={tag}") == []
+    finally:
+        kc.stop_channels()
+        km.shutdown_kernel(now=True)
+
+
+def test_embeds_open_with_the_control_panel_collapsed():
+    t = np.linspace(0, 1, 11)
+    for view in (Arm3D(mode="static").show(DESIRED),
+                 Arm3D(mode="static").animate(t, np.outer(t, DESIRED))):
+        assert '"gui": "closed"' in view._repr_html_()  # an animation too (was "open")
+    js = Arm3D(mode="static").show()._repr_html_()
+    for hook in ('"inert"', '"aria-hidden"', "data-nosnippet", "stopPropagation",
+                 "Click the scene to zoom"):
+        assert hook in js  # checked in a real browser by test_browser_3d
 
 
 def test_static_mode_starts_no_server(monkeypatch):

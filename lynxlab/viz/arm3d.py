@@ -11,21 +11,28 @@ Display modes (the scene and its command buffers are the same in all three):
 ``"static"``
     An offline embed: the page carries the scene's command buffers, meshcat's viewer
     script is a static asset of the book (:mod:`lynxlab.viz.sphinx_meshcat`).
-    Animations play in the page. Chosen when the book is built (the Sphinx extension
-    sets ``LYNXLAB_3D_MODE=static`` for the kernels it starts) and, as a fallback, in
-    a kernel started by a notebook executor (jupyter-book, nbconvert, nbclient,
+    Animations play in the page. Chosen when the output is static
+    (:func:`lynxlab.viz.context.static_output`): the book build (its Sphinx extension
+    sets ``LYNXLAB_OUTPUT=static`` for the kernels it starts) and, as a fallback, a
+    kernel started by a notebook executor (jupyter-book, nbconvert, nbclient,
     papermill, nbmake/pytest: read from the parent process on Linux).
 ``"widget"``
     Live with no port at all: a Jupyter widget (:mod:`lynxlab.viz.meshcat_widget`)
-    feeds meshcat's viewer over the kernel's comm. Chosen in Binder, JupyterHub,
-    VS Code and Colab (detected from their environment variables).
+    feeds meshcat's viewer over the kernel's own comm. Chosen in **every** other
+    kernel: JupyterLab on this machine or a remote one, Docker, Binder, JupyterHub,
+    VS Code, Colab. Re-running a cell replaces its scene (the old widget is closed).
 ``"server"``
-    Live through meshcat's own server, bound to 127.0.0.1 only
-    (:mod:`lynxlab.viz.meshcat_server`), shown in an iframe; also a browser tab for a
-    plain Python script (``Arm3D.url``). Chosen elsewhere (a local JupyterLab, a script).
+    meshcat's own server, bound to 127.0.0.1 only (:mod:`lynxlab.viz.meshcat_server`):
+    a browser tab for a plain Python script (``Arm3D.url``, :meth:`Arm3D.open`).
+    Chosen outside a kernel, or when asked for. The server stops when its
+    :class:`Arm3D` is closed or garbage-collected, and at interpreter exit.
 
 Override: the ``mode=`` argument, :func:`set_default_mode`, or the environment variable
 ``LYNXLAB_3D_MODE`` (``static``, ``widget`` or ``server``).
+
+Animations (:meth:`Arm3D.animate`) are played in slow motion when the move is fast and
+without its idle tail (:mod:`lynxlab.viz.playback`); the caption under the scene states
+the playback rate used.
 
 Bad input: a ``q`` of the wrong length, NaN or inf raises ``ValueError`` before any
 command is sent (``DHRobot.check_q``). A pose outside the joint limits is **drawn and
@@ -40,10 +47,11 @@ from __future__ import annotations
 import html
 import math
 import os
-import sys
+import weakref
 
 import numpy as np
 
+from . import context, playback
 from .scene import ROOT, ArmScene, ArmStyle, SceneState, grid_cell_for, set_view
 
 __all__ = ["Arm3D", "show", "set_pose", "animate", "target", "ik_branches", "default_arm",
@@ -51,11 +59,6 @@ __all__ = ["Arm3D", "show", "set_pose", "animate", "target", "ik_branches", "def
 
 MODES = ("static", "widget", "server")
 ENV_MODE = "LYNXLAB_3D_MODE"
-#: environment variables that say the browser cannot reach the kernel's ports
-_REMOTE_HINTS = ("BINDER_SERVICE_HOST", "BINDER_REQUEST", "BINDER_LAUNCH_HOST",
-                 "JUPYTERHUB_API_TOKEN", "JUPYTERHUB_SERVICE_PREFIX", "COLAB_RELEASE_TAG",
-                 "COLAB_GPU", "VSCODE_PID", "VSCODE_CWD", "VSCODE_IPC_HOOK_CLI",
-                 "CODESPACES", "CLOUD_SHELL")
 
 _default_mode: str | None = None
 _default_arm: Arm3D | None = None
@@ -68,51 +71,23 @@ def _check_mode(mode: str) -> str:
     return m
 
 
-def _in_kernel() -> bool:
-    ip = sys.modules.get("IPython")
-    if ip is None:
-        return False
-    shell = ip.get_ipython()
-    return shell is not None and getattr(shell, "kernel", None) is not None
-
-
-#: programs that execute notebooks with no browser attached (a book build, a check run)
-_HEADLESS_EXECUTORS = ("jupyter-book", "jupyter_book", "sphinx-build", "sphinx_build",
-                       "nbconvert", "nbclient", "papermill", "nbmake", "pytest")
-
-
-def _parent_cmdline() -> str:
-    try:
-        with open(f"/proc/{os.getppid()}/cmdline", "rb") as f:
-            return f.read().replace(b"\0", b" ").decode("utf-8", "replace")
-    except OSError:
-        return ""
-
-
-def _headless_executor() -> bool:
-    """True when this kernel was started by a notebook executor (Linux: parent's cmdline).
-
-    A fallback for a book build without :mod:`lynxlab.viz.sphinx_meshcat` and for
-    ``jupyter nbconvert --execute`` / nbmake checks: static output, no server.
-    """
-    cmd = _parent_cmdline()
-    return any(word in cmd for word in _HEADLESS_EXECUTORS)
-
-
 def auto_mode() -> str:
-    """The display mode chosen automatically (see the module docstring)."""
+    """The display mode chosen automatically (see the module docstring).
+
+    In order: ``LYNXLAB_3D_MODE``; ``"static"`` when ``LYNXLAB_OUTPUT=static``;
+    :func:`set_default_mode`; ``"static"`` for a kernel under a notebook executor;
+    ``"widget"`` in any other kernel; ``"server"`` outside a kernel.
+    """
     env = os.environ.get(ENV_MODE, "").strip()
     if env:
         return _check_mode(env)
+    if os.environ.get(context.ENV_OUTPUT, "").strip().lower() == "static":
+        return "static"
     if _default_mode is not None:
         return _default_mode
-    if _in_kernel() and _headless_executor():
+    if context.static_output():
         return "static"
-    if _in_kernel():
-        if "google.colab" in sys.modules or any(os.environ.get(k) for k in _REMOTE_HINTS):
-            return "widget"
-        return "server"
-    return "server"
+    return "widget" if context.in_kernel() else "server"
 
 
 def set_default_mode(mode: str | None) -> None:
@@ -206,23 +181,32 @@ class Arm3D:
                  azimuth_deg=-55.0 if copies == 1 else -15.0,
                  floor=floor - ArmStyle().base_height * reach, grid_cell=self.grid_cell)
         self.q = [np.zeros(self.robot.n) for _ in self.arms]
+        #: the joint-limit warning of the current pose or trajectory (HTML), or None
         self.caption: str | None = None
+        #: how the last animation is played (:class:`lynxlab.viz.playback.Playback`)
+        self.playback: playback.Playback | None = None
+        self._note: str | None = None  # the caption= of the last display
         self._sink = None
+        self._finalizer = None
 
     # -- transport --------------------------------------------------------------------
     def _live(self):
-        """The live sink (created on first display in the live modes)."""
-        if self._sink is None and self.mode != "static":
-            if self.mode == "widget":
+        """The live sink, created on first display in the live modes (again if closed)."""
+        if self.mode == "static":
+            return None
+        if self.mode == "widget":
+            if self._sink is None or self._sink.closed:
                 from .meshcat_widget import MeshcatWidget
 
                 self._sink = MeshcatWidget(self.state.buffers, height=self.height)
-            else:
-                from .meshcat_server import LoopbackServer
+        elif self._sink is None:
+            from .meshcat_server import LoopbackServer
 
-                self._sink = LoopbackServer()
-                for buf in self.state.buffers():
-                    self._sink.send(buf)
+            self._sink = LoopbackServer()
+            # the server stops when this scene goes away (and at interpreter exit)
+            self._finalizer = weakref.finalize(self, self._sink.close)
+            for buf in self.state.buffers():
+                self._sink.send(buf)
         return self._sink
 
     def _push(self, buffers) -> None:
@@ -247,10 +231,13 @@ class Arm3D:
         return self._live()
 
     def close(self) -> None:
-        """Stop this scene's server (``"server"`` mode); a no-op otherwise."""
-        if self.mode == "server" and self._sink is not None:
-            self._sink.close()
-        self._sink = None
+        """Stop this scene's server (``"server"``) or close its widget (``"widget"``)."""
+        if self._sink is not None:
+            if self._finalizer is not None:
+                self._finalizer()
+            else:
+                self._sink.close()
+        self._sink, self._finalizer = None, None
 
     # -- validation -------------------------------------------------------------------
     def _check_pose(self, q):
@@ -277,7 +264,9 @@ class Arm3D:
         out += self.arms[k].set_pose(q, marked=bad)
         self.q[k] = q
         self.caption = self._limits_caption([q])
+        self.playback = None  # a pose stops the animation
         self._push(out)
+        self._sync_caption()
 
     def target(self, T, *, arm: int | None = None) -> None:
         """Show an IK target marker at the pose ``T`` (4x4, the arm's base frame)."""
@@ -316,9 +305,14 @@ class Arm3D:
             self.target(target)
         return self._display(caption)
 
-    def animate(self, t, q, *, fps: float = 30.0, speed: float = 1.0, loop: bool = True,
-                play: bool = True, max_frames: int = 150, caption: str | None = None):
+    def animate(self, t, q, *, speed: float | str = "auto", trim: bool = True,
+                hold: float = 1.0, fps: float = 30.0, loop: bool = True, play: bool = True,
+                max_frames: int = 150, caption: str | None = None):
         """Play the joint trajectory ``q(t)`` as a meshcat animation and display it.
+
+        A fast move is played in slow motion and its idle tail is left out
+        (:func:`lynxlab.viz.playback.plan`); the caption under the scene says at what
+        rate and which part of ``t`` (``self.playback`` holds the numbers).
 
         Parameters
         ----------
@@ -326,14 +320,23 @@ class Arm3D:
             Sample times in s, strictly increasing.
         q : (T, n) array
             Joint angles in rad (e.g. ``SimResult.theta``).
+        speed : float or "auto"
+            Playback rate (0.25 = four times slower than real time); ``"auto"``: the
+            fastest of 1, 1/2, 1/3, 1/4, 1/5, 1/6, 1/8, 1/10, ... at which the part shown
+            lasts at least 3 s on screen.
+        trim : bool
+            Leave out the tail in which every joint stays within 2 % of the largest
+            joint swing of its final angle.
+        hold : float
+            Seconds on the final pose before the loop starts again.
         fps : float
-            Frames per second of trajectory time (resampled linearly; at most
-            ``max_frames`` frames, so a page embed stays small).
-        speed : float
-            Playback rate (0.25 = four times slower than real time).
+            Keyframes per second of playback (linear resampling; at most
+            ``max_frames`` of them, so a page embed stays small).
         loop, play : bool
-            Loop forever / start playing (meshcat's controls: play, pause, reset, time,
-            timeScale, plus a loop toggle).
+            Loop forever / start playing (meshcat's controls, under *Open Controls*:
+            play, pause, reset, time, timeScale, plus a loop toggle).
+        caption : str, optional
+            HTML shown under the scene, before the playback sentence.
         """
         t = np.asarray(t, dtype=float)
         if t.ndim != 1 or t.size < 2:
@@ -346,8 +349,7 @@ class Arm3D:
         if q.shape != (t.size, self.robot.n):
             raise ValueError(f"q must have shape ({t.size}, {self.robot.n}) to match t, "
                              f"got {q.shape}")
-        for name, v, lo, hi in (("fps", fps, 1, 240), ("speed", speed, 1e-3, 1e3),
-                                ("max_frames", max_frames, 2, 2000)):
+        for name, v, lo, hi in (("fps", fps, 1, 240), ("max_frames", max_frames, 3, 2000)):
             if not (np.isfinite(v) and lo <= v <= hi):
                 raise ValueError(f"{name} must be in [{lo}, {hi}], got {v!r}")
         if self.strict:
@@ -356,14 +358,18 @@ class Arm3D:
                 i = int(np.argmin(ok))
                 raise ValueError(f"trajectory leaves the joint limits at t = {t[i]:.3f} s: "
                                  + "; ".join(self.robot.limit_violations(q[i])))
+        plan = playback.plan(t, q, speed=speed, trim=trim, hold=hold, loop=loop)
+        shown = t <= plan.t1
         arm = self.arms[0]
         self.set_pose(q[0])
-        anim, _ = arm.animation(t, q, fps=fps, max_frames=int(max_frames), speed=speed)
+        anim, _ = arm.animation(t[shown], q[shown], fps=fps, max_frames=int(max_frames),
+                                speed=plan.speed, hold=plan.hold)
         buf = self.state.set_animation(anim, play=bool(play),
                                        repetitions=math.inf if loop else 1)
-        self.caption = self._limits_caption(q, t)
+        self.caption = self._limits_caption(q[shown], t[shown])
+        self.playback = plan
         self._push([buf])
-        return self._display(caption, gui="open")
+        return self._display(caption)
 
     # -- display ----------------------------------------------------------------------
     def _limits_caption(self, qs, t=None) -> str | None:
@@ -386,18 +392,28 @@ class Arm3D:
         return ('<span style="color:#c01818"><b>Outside the joint limits (drawn red):</b> '
                 + "; ".join(lines) + "</span>")
 
-    def _display(self, caption: str | None = None, gui: str = "closed"):
-        cap = " ".join(c for c in (self.caption, caption) if c) or None
+    def _caption_html(self) -> str | None:
+        """The caption= of the last display, the playback sentence, the limits warning."""
+        parts = (self._note, self.playback.caption() if self.playback else None, self.caption)
+        return " ".join(p for p in parts if p) or None
+
+    def _sync_caption(self) -> None:
+        if self.mode == "widget" and self._sink is not None and not self._sink.closed:
+            self._sink.caption = self._caption_html() or ""
+
+    def _display(self, caption: str | None = None):
+        self._note = caption
+        cap = self._caption_html()
         if self.mode == "static":
             from .static_embed import StaticScene
 
-            return StaticScene(self.state.buffers(), height=self.height, gui=gui, caption=cap)
+            return StaticScene(self.state.buffers(), height=self.height, caption=cap)
         sink = self._live()
         if self.mode == "widget":
-            if cap:
-                import ipywidgets
+            from .meshcat_widget import track
 
-                return ipywidgets.VBox([sink, ipywidgets.HTML(cap)])
+            track(sink)  # this cell shows it (a re-run of the cell keeps it, see track)
+            sink.caption = cap or ""
             return sink
         return _ServerView(sink.web_url, self.height, cap)
 

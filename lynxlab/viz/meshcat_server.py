@@ -1,16 +1,20 @@
-"""meshcat's server, bound to loopback only, that dies with the process that started it.
+"""meshcat's server, bound to loopback only, that dies with the object or process that owns it.
 
-meshcat-python 0.3.2's ``Visualizer()`` starts ``meshcat.servers.zmqserver`` whose
-web/websocket port listens on every interface, prints its URL, and outlives a kernel
+Only for plain Python scripts (any scene outside a kernel, or ``Arm3D(mode="server")``):
+a notebook kernel uses the widget comm of :mod:`lynxlab.viz.meshcat_widget` and opens
+no port. meshcat-python 0.3.2's ``Visualizer()`` starts ``meshcat.servers.zmqserver``
+whose web/websocket port listens on every interface, prints its URL, and outlives a kernel
 killed by a signal. :class:`LoopbackServer` starts the same bridge
 (``ZMQWebSocketBridge``) in a child process of ours instead, with
 
 - the HTTP/websocket server and the ZeroMQ socket bound to ``127.0.0.1`` only;
 - nothing printed (the URL is an attribute; the book never shows it);
-- no orphan: the child exits when its stdin pipe from the parent closes (the parent
-  exited or was killed by any signal), when the parent's pid changes, and on
-  ``close()``; on Linux it also asks the kernel for SIGTERM when the parent dies
-  (``PR_SET_PDEATHSIG``).
+- no orphan: the child exits on ``close()``, when the :class:`LoopbackServer` object is
+  garbage-collected and at interpreter exit (``weakref.finalize``), when its stdin pipe
+  from the parent closes (the parent exited or was killed by any signal) and when the
+  parent's pid changes; on Linux it also asks the kernel for SIGTERM when the parent
+  dies (``PR_SET_PDEATHSIG``). (meshcat's own ``Visualizer.close()`` raises
+  AttributeError in 0.3.2, so none of this relies on it.)
 
 Commands are sent exactly as meshcat's ``ViewerWindow.send`` does (three ZeroMQ frames:
 type, path, msgpack buffer).
@@ -18,7 +22,6 @@ type, path, msgpack buffer).
 
 from __future__ import annotations
 
-import atexit
 import os
 import subprocess
 import sys
@@ -111,7 +114,8 @@ class LoopbackServer:
         self._sock.connect(self.zmq_url)
         self._lock = threading.Lock()
         _LIVE.add(self)
-        atexit.register(self.close)
+        # runs on close(), when this object is collected, and at interpreter exit
+        self._finalizer = weakref.finalize(self, _shutdown, self.proc, self._sock)
 
     @property
     def alive(self) -> bool:
@@ -129,29 +133,33 @@ class LoopbackServer:
 
     def close(self) -> None:
         """Stop the server (idempotent)."""
+        fin = getattr(self, "_finalizer", None)
+        if fin is not None:
+            fin()
+        elif getattr(self, "proc", None) is not None:  # failed during __init__
+            _shutdown(self.proc, None)
+
+
+def _shutdown(proc, sock) -> None:
+    """Close our socket, let the child's watchdog see EOF, and reap it (kill if stuck)."""
+    if sock is not None:
         try:
-            self._sock.close(0)
+            sock.close(0)
         except Exception:
             pass
-        if self.proc.poll() is None:
-            try:
-                self.proc.stdin.close()  # the child's watchdog exits on EOF
-            except Exception:
-                pass
-            try:
-                self.proc.wait(timeout=3)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait(timeout=5)
-        for f in (self.proc.stdin, self.proc.stdout):
-            try:
-                f.close()
-            except Exception:
-                pass
-
-    def __del__(self):
+    if proc.poll() is None:
         try:
-            self.close()
+            proc.stdin.close()  # the child's watchdog exits on EOF
+        except Exception:
+            pass
+        try:
+            proc.wait(timeout=3)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=5)
+    for f in (proc.stdin, proc.stdout):
+        try:
+            f.close()
         except Exception:
             pass
 

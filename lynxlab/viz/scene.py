@@ -350,15 +350,19 @@ class ArmScene:
         out.append(s.set_transform(p, self.base @ np.asarray(T, float)))
         return out
 
-    def animation(self, t, q, *, fps: float = 30.0, max_frames: int = 150, speed: float = 1.0):
+    def animation(self, t, q, *, fps: float = 30.0, max_frames: int = 150, speed: float = 1.0,
+                  hold: float = 0.0):
         """A ``meshcat.animation.Animation`` of the trajectory ``q(t)``.
 
-        The samples are linearly resampled to ``fps`` frames per second of trajectory
-        time (fewer if that would exceed ``max_frames``) and played at ``speed`` times
-        real time. Each moving frame gets a position and a quaternion track; tracks
-        that never change are left out.
+        The trajectory is played at ``speed`` times real time (0.25: four times slower)
+        and linearly resampled to ``fps`` keyframes per second of *playback* (fewer if
+        that would exceed ``max_frames``), so a slowed-down fast move still gets enough
+        keyframes. ``hold`` seconds of playback at the last pose close the clip (the
+        pause before a loop starts again; one keyframe of the ``max_frames``). Each
+        moving frame gets a position and a quaternion track; tracks that never change
+        are left out.
 
-        Returns ``(animation, frame_times)``.
+        Returns ``(animation, frame_times)`` (the resampled trajectory times, s).
         """
         from meshcat.animation import Animation, AnimationClip, AnimationTrack
         from meshcat.path import Path
@@ -366,14 +370,19 @@ class ArmScene:
 
         t = np.asarray(t, float)
         duration = float(t[-1] - t[0])
-        n_frames = int(min(max_frames, max(2, math.floor(duration * fps) + 1)))
+        cap = max_frames - (1 if hold > 0 else 0)  # the hold is one more keyframe
+        n_frames = int(min(cap, max(2, math.floor(duration / speed * fps) + 1)))
         tt = np.linspace(t[0], t[-1], n_frames)
         qq = np.stack([np.interp(tt, t, q[:, j]) for j in range(q.shape[1])], axis=1)
         F = self.robot.fk_all(qq)  # (frames, n+1, 4, 4)
         F = self.base @ F
-        frame_rate = (n_frames - 1) / duration if duration > 0 else fps
-        keys = (tt - t[0]) * frame_rate  # in frames
-        anim = Animation(default_framerate=frame_rate * speed)
+        # keys are counted in frames; the clip plays clip_fps of them per second
+        clip_fps = (n_frames - 1) * speed / duration if duration > 0 else fps
+        keys = [float(x) for x in np.arange(n_frames)]
+        extra = float(hold) * clip_fps
+        if extra > 0:
+            keys.append(keys[-1] + extra)
+        anim = Animation(default_framerate=clip_fps)
         for k in range(1, self.robot.n + 1):
             pos = F[:, k, :3, 3]
             quat = np.array([quaternion_from_matrix(M) for M in F[:, k]])  # (w, x, y, z)
@@ -381,14 +390,15 @@ class ArmScene:
                 if np.dot(quat[i], quat[i - 1]) < 0:
                     quat[i] = -quat[i]
             quat = quat[:, [1, 2, 3, 0]]  # three.js order x, y, z, w
-            clip = AnimationClip(fps=frame_rate * speed)
-            kf = [float(x) for x in keys]
+            if extra > 0:
+                pos, quat = np.vstack([pos, pos[-1:]]), np.vstack([quat, quat[-1:]])
+            clip = AnimationClip(fps=clip_fps)
             if np.ptp(pos, axis=0).max() > 1e-9:
                 clip.tracks["position"] = AnimationTrack(
-                    "position", "vector3", list(kf), [[float(v) for v in p] for p in pos])
+                    "position", "vector3", list(keys), [[float(v) for v in p] for p in pos])
             if np.ptp(quat, axis=0).max() > 1e-9:
                 clip.tracks["quaternion"] = AnimationTrack(
-                    "quaternion", "quaternion", list(kf), [[float(v) for v in x] for x in quat])
+                    "quaternion", "quaternion", list(keys), [[float(v) for v in x] for x in quat])
             if clip.tracks:
                 anim.clips[Path(tuple(p for p in self.frame_path(k).split("/") if p))] = clip
         return anim, tt

@@ -3,9 +3,11 @@
 Add ``lynxlab.viz.sphinx_meshcat`` to ``sphinx: extra_extensions`` in ``_config.yml``.
 It
 
-- sets ``LYNXLAB_3D_MODE=static`` in the build's environment, so the kernels that
-  execute the notebooks (started by the build, they inherit it) render every
-  :mod:`lynxlab.viz.arm3d` scene as an offline embed and never start a meshcat server;
+- sets ``LYNXLAB_OUTPUT=static`` and ``LYNXLAB_3D_MODE=static`` in the build's
+  environment, so the kernels that execute the notebooks (started by the build, they
+  inherit it) render every :mod:`lynxlab.viz.arm3d` scene as an offline embed, never
+  open a widget comm or start a meshcat server, and the tuners leave pictures
+  (:func:`lynxlab.viz.context.static_output`);
 - writes meshcat's bundled viewer (``meshcat/viewer/dist/main.min.js`` of the installed
   package, wrapped to set ``window.MeshCat``) and its licence file once into
   ``_static/lynxlab-meshcat/``;
@@ -19,6 +21,7 @@ import os
 import shutil
 from pathlib import Path
 
+from .context import ENV_OUTPUT
 from .static_embed import ASSET_NAME, viewer_js, viewer_js_path
 
 __version__ = "0.1.0"
@@ -51,6 +54,7 @@ def _build_finished(app, exception):
 
 
 def setup(app):
+    os.environ[ENV_OUTPUT] = "static"
     os.environ["LYNXLAB_3D_MODE"] = "static"
     app.connect("builder-inited", _builder_inited)
     app.connect("html-page-context", _page_context)

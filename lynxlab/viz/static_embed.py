@@ -8,6 +8,9 @@ viewer script is shipped once per book as a static asset by
 :mod:`lynxlab.viz.sphinx_meshcat`; ``inline_viewer=True`` inlines it instead, for a
 standalone file. Animations (``meshcat.animation``) play from the embedded buffers,
 with meshcat's play/pause/reset/time controls and a loop toggle. No server, no URL.
+The control panel starts collapsed and its text stays out of search and screen readers
+while it is; the mouse wheel scrolls the page until the scene is clicked (see
+:data:`MOUNT_JS`).
 
 The same mount code (:data:`MOUNT_JS`) drives the widget of
 :mod:`lynxlab.viz.meshcat_widget`.
@@ -58,9 +61,33 @@ def viewer_js() -> str:
 
 
 #: JavaScript shared by the static embed and the widget: ``window.lynxlabMeshcat``.
+#:
+#: Besides mounting meshcat's viewer in a box of the page it
+#:
+#: - keeps meshcat's control panel closed unless ``gui="open"`` (an animation too: its
+#:   play/pause/time controls are under *Open Controls*), and while it is closed makes
+#:   its ~300 lines of scene-tree text invisible to search, find-in-page and screen
+#:   readers (``display:none``, ``inert``, ``aria-hidden``; ``data-nosnippet`` always);
+#: - lets the mouse wheel scroll the page: a capture-phase listener on the box keeps
+#:   wheel events from the viewer until the scene is clicked (then the wheel zooms), and
+#:   gives them back to the page when the pointer leaves the scene or on Escape; a
+#:   wheel over an unclicked scene shows the hint "Click the scene to zoom".
 MOUNT_JS = r"""
 (function () {
   if (window.lynxlabMeshcat) { return; }
+  var CSS = ".lynxlab-meshcat .dg.main > ul.closed{display:none}" +
+    ".lynxlab-meshcat-hint{position:absolute;left:50%;bottom:12px;z-index:3;" +
+    "transform:translateX(-50%);padding:0.4em 0.9em;border-radius:4px;" +
+    "background:rgba(20,24,30,0.72);color:#fff;font:13px/1.4 sans-serif;" +
+    "pointer-events:none;opacity:0;transition:opacity 0.2s}" +
+    ".lynxlab-meshcat-hint.lynxlab-show{opacity:1}";
+  function addStyle() {
+    if (document.getElementById("lynxlab-meshcat-css")) { return; }
+    var st = document.createElement("style");
+    st.id = "lynxlab-meshcat-css";
+    st.textContent = CSS;
+    (document.head || document.documentElement).appendChild(st);
+  }
   function b64(s) {
     var bin = atob(s), u = new Uint8Array(bin.length);
     for (var i = 0; i < bin.length; i++) { u[i] = bin.charCodeAt(i); }
@@ -72,8 +99,67 @@ MOUNT_JS = r"""
     if (ArrayBuffer.isView(b)) { return new Uint8Array(b.buffer, b.byteOffset, b.byteLength); }
     return b;
   }
+  function guardPanel(viewer) {
+    // the closed panel: out of the accessibility tree, find-in-page and snippets
+    var root = viewer.gui.domElement;
+    root.setAttribute("data-nosnippet", "");
+    var ul = root.querySelector(":scope > ul");
+    var btn = root.querySelector(":scope > .close-button");
+    if (!ul) { return; }
+    var sync = function () {
+      var closed = ul.classList.contains("closed");
+      if (closed) {
+        ul.setAttribute("inert", "");
+        ul.setAttribute("aria-hidden", "true");
+      } else {
+        ul.removeAttribute("inert");
+        ul.removeAttribute("aria-hidden");
+      }
+      if (btn) { btn.setAttribute("aria-expanded", String(!closed)); }
+    };
+    if (btn) {  // dat.gui's open/close "button" is a div: make it one for the keyboard
+      btn.setAttribute("role", "button");
+      btn.setAttribute("tabindex", "0");
+      btn.addEventListener("keydown", function (ev) {
+        if (ev.key === "Enter" || ev.key === " ") { ev.preventDefault(); btn.click(); }
+      });
+    }
+    new MutationObserver(sync).observe(ul, {attributes: true, attributeFilter: ["class"]});
+    sync();
+  }
+  function guardWheel(box, viewer) {
+    // the wheel scrolls the page unless the scene was clicked
+    var hint = document.createElement("div");
+    hint.className = "lynxlab-meshcat-hint";
+    hint.setAttribute("aria-hidden", "true");
+    hint.textContent = "Click the scene to zoom with the wheel";
+    box.appendChild(hint);
+    var timer = null;
+    var engage = function (on) {
+      box.lynxlabEngaged = on;
+      box.classList.toggle("lynxlab-meshcat-engaged", on);
+      if (on) { hint.classList.remove("lynxlab-show"); }
+    };
+    engage(false);
+    var inPanel = function (ev) { return viewer.gui.domElement.contains(ev.target); };
+    box.addEventListener("wheel", function (ev) {
+      if (box.lynxlabEngaged || inPanel(ev)) { return; }
+      ev.stopPropagation();  // capture phase: the viewer never sees it; the page scrolls
+      hint.classList.add("lynxlab-show");
+      clearTimeout(timer);
+      timer = setTimeout(function () { hint.classList.remove("lynxlab-show"); }, 1500);
+    }, {capture: true, passive: true});
+    box.addEventListener("pointerdown", function (ev) {
+      if (!inPanel(ev)) { engage(true); }
+    }, true);
+    box.addEventListener("mouseleave", function () { engage(false); });
+    window.addEventListener("keydown", function (ev) {
+      if (ev.key === "Escape") { engage(false); }
+    }, true);
+  }
   function mount(box, opts) {
     opts = opts || {};
+    addStyle();
     var pane = document.createElement("div");
     pane.className = "lynxlab-meshcat-pane";
     pane.style.cssText = "position:absolute;left:0;top:0;width:100%;height:100%;";
@@ -92,7 +178,11 @@ MOUNT_JS = r"""
       new ResizeObserver(function () { viewer.set_3d_pane_size(); }).observe(pane);
     }
     if (opts.gui === "hidden") { viewer.gui.domElement.style.display = "none"; }
+    else if (opts.gui === "open") { viewer.gui.open(); }
+    else { viewer.gui.close(); }
     viewer.gui.domElement.style.zIndex = "2";
+    guardPanel(viewer);
+    guardWheel(box, viewer);
     box.lynxlabViewer = viewer;
     return viewer;
   }
@@ -111,11 +201,9 @@ MOUNT_JS = r"""
         if (v && !an.playing) { an.play(); }
       });
     }
-    if (opts.gui !== "hidden") {
-      viewer.gui.open();
-      var scene = viewer.gui.__folders && viewer.gui.__folders["Scene"];
-      if (scene) { scene.close(); }
-    }
+    // when the reader opens the panel: the animation's controls, not the scene tree
+    var scene = viewer.gui.__folders && viewer.gui.__folders["Scene"];
+    if (scene) { scene.close(); }
   }
   function apply(box, viewer, buffers, opts, seq) {
     for (var i = 0; i < buffers.length; i++) {
@@ -214,7 +302,8 @@ def embed_html(buffers, *, height: int = 420, gui: str = "closed", loop: bool = 
     height : int
         Viewer height in CSS pixels (the width fills the column).
     gui : {"closed", "hidden", "open"}
-        meshcat's control panel (an animation always opens its play controls).
+        meshcat's control panel: collapsed behind *Open Controls* (default; an
+        animation's play/pause/time controls are in it), not shown, or open.
     caption : str, optional
         HTML shown under the viewer.
     inline_viewer : bool
