@@ -81,7 +81,8 @@ def main():
     from lynxlab.metrics import step_metrics
     from lynxlab.motor import LYNX6_MOTORS
     from lynxlab.pid import PID, LinearPIDLoop
-    from lynxlab.viz.pid_tuner import default_state, evaluate
+    from lynxlab.viz.pid_tuner import default_settings as default_state
+    from lynxlab.viz.pid_tuner import evaluate
 
     dt, t_end, Tf = 1e-3, 3.0, 1e-3
     g = thesis_pid_gains(LYNX6_MOTORS)

@@ -1,38 +1,58 @@
-"""The FLC tuner: the static figure and the widget's redraw (no kernel needed)."""
+"""The FLC tuner: settings, the run, the cached surface, the figure (no kernel needed)."""
 
-import matplotlib
+import numpy as np
+import pytest
 
-matplotlib.use("Agg")
+from lynxlab.viz import flc_tuner
+from lynxlab.viz.flc_tuner import FLCSettings, FLCTuner, evaluate
 
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from lynxlab.viz.flc_tuner import TunerSettings, flc_tuner, simulate_setting, tuner_figure  # noqa: E402
-
-FAST = TunerSettings(t_end=0.4)
+FAST = FLCSettings(t_end=0.4)
 
 
-def test_simulate_setting_matches_a_direct_run():
+def test_evaluate_matches_a_direct_run():
     from lynxlab.fuzzy import thesis_flc
     from lynxlab.motor import LYNX6_MOTORS
     from lynxlab.simulate import simulate
 
-    out = simulate_setting(FAST)
+    out = evaluate(FAST)
     res = simulate(LYNX6_MOTORS[0], thesis_flc(), np.array([np.deg2rad(120.0)]), t_end=0.4)
-    np.testing.assert_allclose(out["FLC"][0].theta, res.theta)
-    assert set(out) == {"FLC", "PID"}
+    np.testing.assert_allclose(out.theta_deg, np.degrees(res.theta[:, 0]))
+    assert out.stable and out.target_deg == 120.0 and out.t_pid.shape == out.t.shape
+
+
+@pytest.mark.parametrize(("field", "value", "exc"), [
+    ("joint", -1, ValueError), ("joint", 5, ValueError), ("joint", 1.0, TypeError),
+    ("joint", True, TypeError), ("k_e", 0.0, ValueError), ("k_u", -0.1, ValueError),
+    ("n_terms", 6, ValueError), ("implication", "max", ValueError),
+    ("defuzz", "median", ValueError), ("overlap", np.nan, ValueError),
+    ("t_end", 1e12, ValueError),
+])
+def test_bad_settings_name_the_field(field, value, exc):
+    with pytest.raises(exc, match=field):
+        FLCSettings(**{field: value})
+
+
+def test_joint_minus_one_is_not_joint_five():
+    # the old tuner indexed LYNX6_MOTORS[-1] and quietly ran joint 5
+    with pytest.raises(ValueError, match="joint must be an integer in 0..4"):
+        FLCTuner(joint=-1)
+
+
+def test_surface_is_cached_and_drawn_only_when_its_knobs_change():
+    tu = FLCTuner(FAST)
+    art = list(tu._surface_artists)
+    sf = tu.result.surface
+    tu.update(k_e=30.0, k_u=0.3)  # scaling factors: same surface, same artists
+    assert tu.result.surface is sf and tu._surface_artists == art
+    tu.update(overlap=1.2)
+    assert tu.result.surface is not sf and tu._surface_artists[0] is not art[0]
+    assert "overlap 1.2" in tu.ax2.get_title()
 
 
 def test_figure_has_response_and_surface():
-    fig = tuner_figure(FAST)
-    titles = [ax.get_title() for ax in fig.axes]
+    tu = FLCTuner(FAST)
+    titles = [ax.get_title() for ax in tu.figure.axes]
     assert any("joint 1" in t for t in titles) and any("control surface" in t for t in titles)
-
-
-@pytest.mark.filterwarnings("ignore::DeprecationWarning")
-def test_widget_redraws_on_change():
-    box = flc_tuner(FAST)
-    before = box.figure.axes[0].lines[0].get_ydata().copy()
-    box.controls["k_u"].value = 0.5  # triggers a redraw in place
-    after = box.figure.axes[0].lines[0].get_ydata()
-    assert before.shape == after.shape and not np.allclose(before, after)
+    tu.update(joint=2)
+    assert "joint 3" in tu.ax1.get_title() and tu.result.target_deg == 100.0
+    assert flc_tuner._pid_run.cache_info().currsize >= 2

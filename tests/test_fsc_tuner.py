@@ -1,46 +1,52 @@
-"""Tests of lynxlab.viz.fsc_tuner: default figure, knobs, widget panel."""
+"""The FSC tuner: settings, the run, the gain bands (no kernel needed)."""
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+import pytest
 
-matplotlib.use("Agg")
+from lynxlab.viz.fsc_tuner import FSCSettings, FSCTuner, evaluate
 
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from lynxlab.viz import fsc_tuner  # noqa: E402
+SHORT = FSCSettings(t_end=0.6, load_time=0.3)
 
 
 def test_run_respects_the_knobs():
-    res, ranges = fsc_tuner.run(t_end=0.6, load_time=0.3, kp_spread=0.0)
-    assert res.stable
-    kp = res.extra["Kp"][:, 0]
+    out = evaluate(FSCSettings(t_end=0.6, load_time=0.3, kp_spread=0.0))
+    assert out.stable
+    kp = out.sim.extra["Kp"][:, 0]
     assert np.ptp(kp) == pytest.approx(0.0, abs=1e-12)  # zero spread: Kp cannot move
-    assert ranges["Kp"].Kmin == pytest.approx(ranges["Kp"].Kmax)
-    ki = res.extra["Ki"][:, 0]
-    assert ki.min() >= ranges["Ki"].Kmin - 1e-12 and ki.max() <= ranges["Ki"].Kmax + 1e-12
+    assert out.ranges["Kp"].Kmin == pytest.approx(out.ranges["Kp"].Kmax)
+    ki = out.sim.extra["Ki"][:, 0]
+    rk = out.ranges["Ki"]
+    assert ki.min() >= rk.Kmin - 1e-12 and ki.max() <= rk.Kmax + 1e-12
 
 
-def test_static_figure_has_response_and_three_gains():
-    import matplotlib.pyplot as plt
-
-    fig = fsc_tuner.static_figure(t_end=0.5, load_time=0.3)
-    assert [ax.get_ylabel() for ax in fig.axes] == ["theta5 [deg]", "Kp", "Ki", "Kd"]
-    plt.close(fig)
+def test_figure_has_response_and_three_gains():
+    tu = FSCTuner(SHORT)
+    assert [ax.get_ylabel() for ax in tu.figure.axes] == [
+        "joint 5 angle (deg)", "Kp (V/rad)", "Ki (V/(rad s))", "Kd (V s/rad)"]
 
 
-def test_bad_knobs_raise():
-    with pytest.raises(TypeError, match="unknown tuner parameter"):
-        fsc_tuner.run(gain=3)
-    with pytest.raises(ValueError, match="finite"):
-        fsc_tuner.run(slope=float("nan"))
+def test_spread_moves_the_band_not_the_axes():
+    tu = FSCTuner(SHORT)
+    ylim = tu.axes[1].get_ylim()
+    h0 = tu.bands["Kp"].get_height()
+    tu.update(kp_spread=0.2)
+    assert tu.axes[1].get_ylim() == ylim
+    assert tu.bands["Kp"].get_height() == pytest.approx(h0 * 0.2 / 0.5)
+    assert isinstance(tu._key, tuple)
 
 
-def test_tuner_panel_builds():
-    import ipywidgets
+@pytest.mark.parametrize(("field", "value", "exc"), [
+    ("kp_spread", 1.5, ValueError), ("ki_spread", -0.1, ValueError),
+    ("slope", 0.0, ValueError), ("tau_de", np.nan, ValueError), ("step_rad", 0.0, ValueError),
+    ("load_time", -1.0, ValueError), ("t_end", 1e12, ValueError), ("e_scale", "2", TypeError),
+])
+def test_bad_knobs_name_the_field(field, value, exc):
+    with pytest.raises(exc, match=field):
+        FSCSettings(**{field: value})
 
-    w = fsc_tuner.tuner(t_end=0.3, load_time=0.2)
-    assert isinstance(w, ipywidgets.HBox)
-    sliders = [c for c in w.children[0].children if isinstance(c, ipywidgets.FloatSlider)]
-    assert len(sliders) == 8
+
+def test_unknown_knob_is_a_type_error():
+    with pytest.raises(TypeError, match="unknown setting"):
+        FSCTuner(SHORT, gain=3)

@@ -1,154 +1,341 @@
-"""A live tuner for the thesis FLC (Chapter 4): ipywidgets + matplotlib.
+"""The live FLC tuner of Chapter 4 (§4.5), on the common :mod:`lynxlab.viz.tuner` base.
 
-* :func:`tuner_figure` -- one figure for a given setting: the joint's step
-  response under the FLC beside the course PID, with rise time, overshoot and
-  SSE of both, and the FLC's control surface ``U(E, DE)`` (no-fire regions
-  shaded). Static; the book shows it in its default state.
-* :func:`flc_tuner` -- the widget: sliders for ``k_e``, ``k_de``, ``k_u``, the
-  number of terms (5 or 7), the term overlap, Mamdani/Larsen and the
-  defuzzification method; the figure is redrawn in place on every change.
-  It needs a running kernel (JupyterLab via ``make lab``, or Binder).
+**What this module holds**
+
+* :class:`FLCSettings` -- the scaling factors ``k_e``, ``k_de``, ``k_u``, the number of
+  terms (5 or 7), their overlap, Mamdani/Larsen, the defuzzifier and the joint; frozen
+  and validated;
+* :func:`evaluate` -- one run without any display (:class:`FLCResult`): the joint's step
+  (home -> its Chapter 6 target) under the FLC and under the course PID, step figures of
+  both, and the control surface ``U(E, DE)`` with its no-fire cells;
+* :class:`FLCTuner` -- the figure (response beside the surface) and the live panel;
+  ``FLCTuner().show()`` in a notebook.
+
+What does not depend on a moved slider is cached: the PID run (per joint and run
+length), the fuzzy system and its surface (per terms, overlap, method, defuzzifier).
+Moving ``k_e``, ``k_de`` or ``k_u`` costs one FLC run and a redraw of the response
+curves; the surface is redrawn only when its own knobs change.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, replace
+import functools
+from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["TunerSettings", "tuner_figure", "flc_tuner", "simulate_setting"]
+from .tuner import (
+    Control,
+    Tuner,
+    check_choice,
+    check_int,
+    check_range,
+    check_real,
+    check_samples,
+    nice_limits,
+)
+
+__all__ = ["FLCSettings", "FLCResult", "Surface", "evaluate", "FLCTuner"]
+
+#: the defuzzifiers of Appendix C (lynxlab.fuzzy.defuzz.METHODS)
+DEFUZZ = ("centroid", "bisector", "mom", "som", "lom")
 
 
 @dataclass(frozen=True)
-class TunerSettings:
-    """One setting of the tuner (defaults: the course's thesis FLC)."""
+class FLCSettings:
+    """One setting of the FLC tuner (defaults: the course's thesis FLC).
+
+    Parameters
+    ----------
+    k_e : float
+        Error scaling factor, 1/rad (> 0).
+    k_de : float
+        Error-rate scaling factor, s/rad (> 0).
+    k_u : float
+        Output scaling factor, V (> 0).
+    n_terms : int
+        Terms per variable, 5 or 7.
+    overlap : float
+        Half-width of each triangle in units of the peak spacing, in [0.3, 3].
+    implication : str
+        ``"min"`` (Mamdani) or ``"prod"`` (Larsen).
+    defuzz : str
+        One of :data:`DEFUZZ`.
+    joint : int
+        Joint of the Lynx6, 0-based (0..4).
+    t_end, dt : float
+        Run length and sample time, s (at most ``tuner.MAX_SAMPLES`` samples).
+    """
 
     k_e: float = 180.0 / np.pi
     k_de: float = 0.1 * 180.0 / np.pi
     k_u: float = 0.25
     n_terms: int = 7
     overlap: float = 1.0
-    implication: str = "min"  # "min" Mamdani, "prod" Larsen
+    implication: str = "min"
     defuzz: str = "centroid"
-    joint: int = 0  # 0-based joint of the Lynx6
+    joint: int = 0
     t_end: float = 1.0
+    dt: float = 1e-3
+
+    def __post_init__(self):
+        check_real(self, ("k_e", "k_de", "k_u", "overlap", "t_end", "dt"))
+        for name in ("k_e", "k_de", "k_u"):
+            check_range(self, name, 0.0, lo_open=True)
+        check_range(self, "overlap", 0.3, 3.0)
+        check_choice(self, "n_terms", (5, 7))
+        object.__setattr__(self, "n_terms", int(self.n_terms))
+        check_choice(self, "implication", ("min", "prod"))
+        check_choice(self, "defuzz", DEFUZZ)
+        check_int(self, "joint", 0, 4)
+        check_samples(self)
 
 
-def _controller(s: TunerSettings):
-    from ..fuzzy.flc import thesis_flc
+@dataclass(frozen=True)
+class Surface:
+    """The FLC's control surface on a grid of its input universes.
 
-    return thesis_flc(s.k_e, s.k_de, s.k_u, n_terms=s.n_terms, overlap=s.overlap,
-                      implication=s.implication, defuzz=s.defuzz)
+    Parameters
+    ----------
+    E, DE : ndarray
+        Grid of the scaled inputs (``k_e e``, ``k_de de/dt``), fuzzy units.
+    U : ndarray
+        Crisp output, fuzzy units (``v_a = k_u U``).
+    fires : ndarray of bool
+        Where at least one rule fires.
+    """
+
+    E: np.ndarray
+    DE: np.ndarray
+    U: np.ndarray
+    fires: np.ndarray
 
 
-def simulate_setting(s: TunerSettings = TunerSettings()):
-    """FLC and PID runs of one joint (home -> its Chapter 6 target): dict of results/metrics."""
+@dataclass(frozen=True)
+class FLCResult:
+    """One FLC tuner run (see :func:`evaluate`).
+
+    Parameters
+    ----------
+    t : ndarray
+        Sample times of the FLC run, s.
+    theta_deg : ndarray
+        Joint angle under the FLC, deg.
+    t_pid, pid_theta_deg : ndarray
+        The same under the course PID.
+    target_deg : float
+        The step target, deg.
+    metrics, pid_metrics : lynxlab.metrics.StepMetrics
+        Step figures of both runs.
+    stable : bool
+        The FLC run stayed bounded.
+    reason : str
+        Why not, if not.
+    surface : Surface
+        The control surface for the setting's terms, overlap, method and defuzzifier.
+    """
+
+    t: np.ndarray
+    theta_deg: np.ndarray
+    t_pid: np.ndarray
+    pid_theta_deg: np.ndarray
+    target_deg: float
+    metrics: object
+    pid_metrics: object
+    stable: bool
+    reason: str
+    surface: Surface
+
+
+@functools.lru_cache(maxsize=32)
+def _system(n_terms: int, overlap: float, implication: str, defuzz: str):
+    from ..fuzzy.flc import thesis_flc_system
+
+    return thesis_flc_system(n_terms=n_terms, overlap=overlap, implication=implication,
+                             defuzz=defuzz)
+
+
+def _controller(s: FLCSettings):
+    from ..fuzzy.flc import FuzzyController
+
+    return FuzzyController(_system(s.n_terms, s.overlap, s.implication, s.defuzz),
+                           k_e=s.k_e, k_de=s.k_de, k_u=s.k_u)
+
+
+def _frozen(*arrays):
+    for a in arrays:
+        a.flags.writeable = False
+    return arrays
+
+
+@functools.lru_cache(maxsize=16)
+def _pid_run(joint: int, t_end: float, dt: float):
     from .. import thesis
     from ..ijc import thesis_pid
     from ..metrics import step_metrics
     from ..motor import LYNX6_MOTORS
     from ..simulate import simulate
 
-    motor = LYNX6_MOTORS[s.joint]
-    target = np.deg2rad(thesis.DESIRED_DEG[s.joint])
-    out = {}
-    for name, ctl in (("FLC", _controller(s)), ("PID", thesis_pid((motor,)))):
-        res = simulate(motor, ctl, np.array([target]), t_end=s.t_end, dt=1e-3)
-        m = step_metrics(res.t, res.theta[:, 0], target, stable=res.stable, reason=res.reason)
-        out[name] = (res, m)
-    return out
+    motor = LYNX6_MOTORS[joint]
+    target = np.deg2rad(thesis.DESIRED_DEG[joint])
+    res = simulate(motor, thesis_pid((motor,)), np.array([target]), t_end=t_end, dt=dt)
+    m = step_metrics(res.t, res.theta[:, 0], target, stable=res.stable, reason=res.reason)
+    return (*_frozen(res.t.copy(), np.degrees(res.theta[:, 0])), m)
 
 
-def _surface(ctl, n):
+@functools.lru_cache(maxsize=16)
+def _surface(n_terms: int, overlap: float, implication: str, defuzz: str) -> Surface:
+    from ..fuzzy.flc import FuzzyController
+
+    ctl = FuzzyController(_system(n_terms, overlap, implication, defuzz))
     sysm = ctl.system
+    n = 61 if ctl.fast else 41  # enough for the picture; the cost is per grid point
     (elo, ehi), (dlo, dhi) = ((v.lo, v.hi) for v in sysm.inputs)
     E, D = np.meshgrid(np.linspace(elo, ehi, n), np.linspace(dlo, dhi, n), indexing="ij")
     if ctl.fast:
-        U = ctl.surface(E, D)
+        U = np.asarray(ctl.surface(E, D), dtype=float)
     else:
         U = np.stack([sysm.evaluate(E[i], D[i])[0] for i in range(n)])
-    fires = sysm.fires(E, D)[..., 0]
-    return E, D, U, fires
+    fires = np.asarray(sysm.fires(E, D)[..., 0], dtype=bool)
+    return Surface(*_frozen(E, D, U, fires))
 
 
-def tuner_figure(s: TunerSettings = TunerSettings(), fig=None):
-    """The tuner's figure for setting ``s`` (draws into ``fig`` if given)."""
-    import matplotlib.pyplot as plt
+def evaluate(settings: FLCSettings = FLCSettings()) -> FLCResult:
+    """FLC and PID runs of one joint (home -> its Chapter 6 target), and the surface.
 
+    Parameters
+    ----------
+    settings : FLCSettings
+        What to run.
+    """
     from .. import thesis
+    from ..metrics import step_metrics
+    from ..motor import LYNX6_MOTORS
+    from ..simulate import simulate
 
-    runs = simulate_setting(s)
-    ctl = _controller(s)
-    E, D, U, fires = _surface(ctl, 121 if ctl.fast else 61)
-    if fig is None:
-        fig = plt.figure(figsize=(11, 4.2))
-    fig.clear()
-    ax1 = fig.add_subplot(1, 2, 1)
-    ax2 = fig.add_subplot(1, 2, 2)
-    target = thesis.DESIRED_DEG[s.joint]
-    lines = []
-    for name, style in (("FLC", "-"), ("PID", "--")):
-        res, m = runs[name]
-        ax1.plot(res.t, np.degrees(res.theta[:, 0]), style, label=name)
-        lines.append(f"{name}: t_r = {m.rise_time:.3f} s, OS = {m.overshoot_pct:.2f} %, "
-                     f"SSE = {np.degrees(m.sse):.2g} deg")
-    ax1.axhline(target, color="k", lw=0.6, ls=":")
-    ax1.set(xlabel="t [s]", ylabel=f"theta_{s.joint + 1} [deg]",
-            title=f"joint {s.joint + 1}: home -> {target:g} deg")
-    ax1.legend(loc="lower right")
-    ax1.text(0.02, 0.02, "\n".join(lines), transform=ax1.transAxes, fontsize=8,
-             va="bottom", bbox=dict(fc="white", ec="0.8"))
-    cs = ax2.contourf(E, D, U, levels=21, cmap="coolwarm")
-    if (~fires).any():
-        ax2.contourf(E, D, (~fires).astype(float), levels=[0.5, 1.5], colors="none",
-                     hatches=["////"])
-    fig.colorbar(cs, ax=ax2, label="U (fuzzy units); v_a = k_u U")
-    ax2.set(xlabel="E = k_e e", ylabel="DE = k_de de/dt",
-            title=f"control surface ({s.n_terms} terms, overlap {s.overlap:g}, "
-                  f"{'Mamdani' if s.implication == 'min' else 'Larsen'}, {s.defuzz}); "
-                  "hatched: no rule fires")
-    ax2.title.set_fontsize(8)
-    fig.tight_layout()
-    return fig
+    if not isinstance(settings, FLCSettings):
+        raise TypeError(f"settings must be an FLCSettings, got {type(settings).__name__}")
+    s = settings
+    motor = LYNX6_MOTORS[s.joint]
+    target_deg = float(thesis.DESIRED_DEG[s.joint])
+    target = np.deg2rad(target_deg)
+    res = simulate(motor, _controller(s), np.array([target]), t_end=s.t_end, dt=s.dt)
+    m = step_metrics(res.t, res.theta[:, 0], target, stable=res.stable, reason=res.reason)
+    t_pid, th_pid, m_pid = _pid_run(s.joint, s.t_end, s.dt)
+    t, th = _frozen(res.t, np.degrees(res.theta[:, 0]))
+    return FLCResult(t, th, t_pid, th_pid, target_deg, m, m_pid, bool(res.stable),
+                     res.reason, _surface(s.n_terms, s.overlap, s.implication, s.defuzz))
 
 
-def flc_tuner(settings: TunerSettings = TunerSettings()):
-    """The live tuner widget (needs a kernel); returns the ipywidgets box."""
-    import ipywidgets as w
-    from IPython.display import display
-    from matplotlib.figure import Figure
+def _metrics_line(name, m) -> str:
+    return (f"{name}: t_r = {m.rise_time:.3f} s, OS = {m.overshoot_pct:.2f} %, "
+            f"SSE = {np.degrees(m.sse):.2g} deg")
 
-    from ..fuzzy.defuzz import METHODS
 
-    st = asdict(settings)
-    ctrls = {
-        "k_e": w.FloatLogSlider(value=st["k_e"], base=10, min=0, max=2.5, description="k_e"),
-        "k_de": w.FloatLogSlider(value=st["k_de"], base=10, min=-1, max=2, description="k_de"),
-        "k_u": w.FloatLogSlider(value=st["k_u"], base=10, min=-2, max=0.5, description="k_u"),
-        "n_terms": w.ToggleButtons(options=[5, 7], value=st["n_terms"], description="terms"),
-        "overlap": w.FloatSlider(value=st["overlap"], min=0.6, max=1.6, step=0.05,
-                                 description="overlap"),
-        "implication": w.ToggleButtons(options=[("Mamdani", "min"), ("Larsen", "prod")],
-                                       value=st["implication"], description="method"),
-        "defuzz": w.Dropdown(options=sorted(METHODS), value=st["defuzz"], description="defuzz"),
-        "joint": w.Dropdown(options=[(f"joint {j + 1}", j) for j in range(5)],
-                            value=st["joint"], description="joint"),
-    }
-    out = w.Output()
-    # a Figure outside pyplot: redrawn on every change, never shown twice by the backend
-    fig = Figure(figsize=(11, 4.2))
+class FLCTuner(Tuner):
+    """The FLC tuner: a joint's step under the FLC and the PID, beside the control surface.
 
-    def redraw(*_):
-        s = replace(settings, **{k: c.value for k, c in ctrls.items()})
-        tuner_figure(s, fig)
-        with out:
-            out.clear_output(wait=True)
-            display(fig)
+    Parameters
+    ----------
+    settings : FLCSettings, optional
+        Initial settings (default: the thesis FLC on joint 1).
+    **changes
+        Fields to change on top of ``settings``.
+    """
 
-    for c in ctrls.values():
-        c.observe(redraw, names="value")
-    redraw()
-    box = w.VBox([w.HBox([w.VBox(list(ctrls.values())[:4]), w.VBox(list(ctrls.values())[4:])]),
-                  out])
-    box.figure, box.controls = fig, ctrls  # for scripting and tests
-    return box
+    settings_type = FLCSettings
+    figsize = (11.0, 4.2)
+    controls_per_column = 4
+    live_note = ("sliders for k<sub>e</sub>, k<sub>de</sub>, k<sub>u</sub> and the term overlap, "
+                 "and buttons for the number of terms, Mamdani or Larsen, the defuzzifier and "
+                 "the joint, redraw the response and the surface as you move them")
+    controls = (
+        Control("k_e", "k_e (1/rad)", kind="log", lo=0.0, hi=2.5, step=0.01),
+        Control("k_de", "k_de (s/rad)", kind="log", lo=-1.0, hi=2.0, step=0.01),
+        Control("k_u", "k_u (V)", kind="log", lo=-2.0, hi=0.5, step=0.01),
+        Control("overlap", "overlap", lo=0.6, hi=1.6, step=0.05),
+        Control("n_terms", "terms", kind="toggle", options=(("5", 5), ("7", 7))),
+        Control("implication", "method", kind="toggle",
+                options=(("Mamdani", "min"), ("Larsen", "prod"))),
+        Control("defuzz", "defuzzifier", kind="dropdown",
+                options=tuple((d if d == "centroid" else f"{d} (slow)", d) for d in DEFUZZ)),
+        Control("joint", "joint", kind="dropdown",
+                options=tuple((f"joint {j + 1}", j) for j in range(5))),
+    )
+
+    #: the run (the module-level :func:`evaluate`)
+    evaluate = staticmethod(evaluate)
+
+    def status(self, result: FLCResult) -> str:
+        """Step figures of the FLC and the PID runs.
+
+        Parameters
+        ----------
+        result : FLCResult
+            The current result.
+        """
+        bad = "" if result.stable else f" <b style='color:#c0392b'>unstable: {result.reason}</b>"
+        return (f"<div style='font-size:90%'>{_metrics_line('FLC', result.metrics)}{bad}<br>"
+                f"{_metrics_line('PID', result.pid_metrics)}</div>")
+
+    def _build(self, fig):
+        ax1, ax2 = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.0, 1.0]})
+        self.ax1, self.ax2 = ax1, ax2
+        (self.l_flc,) = ax1.plot([], [], "-", color="C0", lw=1.5, label="FLC")
+        (self.l_pid,) = ax1.plot([], [], "--", color="C1", lw=1.2, label="PID")
+        (self.l_ref,) = ax1.plot([], [], ":", color="k", lw=0.8, label="target")
+        ax1.set_xlabel("time (s)")
+        ax1.legend(handles=[self.l_flc, self.l_pid, self.l_ref], loc="center right", fontsize=8)
+        ax1.grid(True, alpha=0.3)
+        self.t_metrics = ax1.text(0.02, 0.02, "", transform=ax1.transAxes, fontsize=8,
+                                  va="bottom", bbox=dict(fc="white", ec="0.8"))
+        self.t_bad = ax1.text(0.5, 0.6, "", transform=ax1.transAxes, fontsize=18,
+                              ha="center", color="C3", weight="bold")
+        ax2.set_xlabel("E = k_e e (fuzzy units)")
+        ax2.set_ylabel("DE = k_de de/dt (fuzzy units)")
+        fig.subplots_adjust(left=0.07, right=0.87, bottom=0.13, top=0.9, wspace=0.3)
+        pos = ax2.get_position()
+        self.cax = fig.add_axes((pos.x1 + 0.01, pos.y0, 0.012, pos.height))
+        self._surface_artists: list = []
+        self._surface_key = None
+        self._animated = [self.l_flc, self.l_pid, self.l_ref, self.t_bad]
+        self._static_only = [self.t_metrics]
+
+    def _draw_surface(self, s: FLCSettings, sf: Surface):
+        for a in self._surface_artists:
+            a.remove()
+        self.cax.clear()
+        cs = self.ax2.contourf(sf.E, sf.DE, sf.U, levels=21, cmap="coolwarm")
+        arts = [cs]
+        if (~sf.fires).any():
+            arts.append(self.ax2.contourf(sf.E, sf.DE, (~sf.fires).astype(float),
+                                          levels=[0.5, 1.5], colors="none", hatches=["////"]))
+        self.figure.colorbar(cs, cax=self.cax, label="U (fuzzy units); v_a = k_u U (V)")
+        self._surface_artists = arts
+        method = "Mamdani" if s.implication == "min" else "Larsen"
+        self.ax2.set_title(f"control surface: {s.n_terms} terms, overlap {s.overlap:g}, "
+                           f"{method}, {s.defuzz}; hatched: no rule fires", fontsize=8)
+
+    def _draw(self, s: FLCSettings, res: FLCResult):
+        self.l_flc.set_data(res.t, res.theta_deg)
+        self.l_pid.set_data(res.t_pid, res.pid_theta_deg)
+        self.l_ref.set_data([0.0, s.t_end], [res.target_deg, res.target_deg])
+        self.t_metrics.set_text(f"{_metrics_line('FLC', res.metrics)}\n"
+                                f"{_metrics_line('PID', res.pid_metrics)}")
+        self.t_bad.set_text("" if res.stable else "unstable")
+        ys = [res.target_deg, 0.0]
+        for y in (res.theta_deg, res.pid_theta_deg):
+            if y.size:
+                ys += [float(np.min(y)), float(np.max(y))]
+        ylim = nice_limits(min(ys), max(ys))
+        skey = (s.n_terms, s.overlap, s.implication, s.defuzz)
+        key = (ylim, s.t_end, s.joint, skey)
+        if key != self._key:
+            if skey != self._surface_key:
+                self._draw_surface(s, res.surface)
+                self._surface_key = skey
+            self.ax1.set_ylim(*ylim)
+            self.ax1.set_xlim(0.0, s.t_end)
+            self.ax1.set_ylabel(f"joint {s.joint + 1} angle (deg)")
+            self.ax1.set_title(f"joint {s.joint + 1}: home -> {res.target_deg:g} deg", fontsize=9)
+        return key

@@ -1,140 +1,241 @@
-"""Live tuner of the fuzzy supervisory PID on the fifth joint (Chapter 5, Figs. 6.17-6.18).
+"""The live tuner of the fuzzy supervisory PID (§5.3) on joint 5, on :mod:`lynxlab.viz.tuner`.
 
-What this module holds:
+**What this module holds**
 
-* :func:`run` -- one motor-5 run (eq. 6.1, a step, then a load step) of the FSC
-  with the knobs the tuner exposes: the gain ranges around the Ziegler-Nichols
-  gains (one spread per gain), the slope of the S/B sigmoids, the input
-  scaling factors (``e_max`` as a multiple of the step, the derivative time
-  scale ``tau_de``) and the load step;
-* :func:`figure` -- the response and the three gain trajectories (4 panels);
-* :func:`static_figure` -- the figure of the default state (what the static
-  book shows);
-* :func:`tuner` -- the ipywidgets panel: sliders, and the same figure redrawn
-  in place whenever a slider is released.
+* :class:`FSCSettings` -- the knobs: the gain ranges around the Ziegler-Nichols gains
+  (one spread per gain), the slope of the S/B sigmoids, the input scaling (``e_max`` as a
+  multiple of the step, the derivative time scale ``tau_de``) and the load step; frozen
+  and validated;
+* :func:`evaluate` -- one motor-5 run (eq. 6.1: a step, then a load step) without any
+  display (:class:`FSCResult`);
+* :class:`FSCTuner` -- the response and the three gain trajectories against their ranges
+  (4 panels, Figs. 6.17-6.18), and the live panel; ``FSCTuner().show()`` in a notebook.
+
+The Ziegler-Nichols gains and the supervisor (per slope) are computed once and cached;
+the gain axes span ``[0, 2 K_ZN]``, which holds every range a spread in [0, 1] gives, so
+moving a spread moves the grey band and the curve, not the axes.
 """
 
 from __future__ import annotations
 
 import functools
+from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["DEFAULTS", "run", "figure", "static_figure", "tuner"]
+from .tuner import Control, Tuner, check_range, check_real, check_samples, nice_limits
 
-#: Default knob positions (the book's default figure).
-DEFAULTS = {
-    "kp_spread": 0.5, "ki_spread": 0.5, "kd_spread": 0.5,
-    "slope": 15.0, "e_scale": 1.0, "tau_de": 0.1,
-    "load_torque": -0.5, "load_time": 1.0, "step_rad": 1.0, "t_end": 2.0,
-}
+__all__ = ["FSCSettings", "FSCResult", "evaluate", "FSCTuner"]
 
-_SLIDERS = {  # name -> (min, max, step, description)
-    "kp_spread": (0.0, 1.0, 0.05, "Kp spread"),
-    "ki_spread": (0.0, 1.0, 0.05, "Ki spread"),
-    "kd_spread": (0.0, 1.0, 0.05, "Kd spread"),
-    "slope": (4.0, 40.0, 1.0, "sigmoid slope"),
-    "e_scale": (0.25, 4.0, 0.25, "e_max / step"),
-    "tau_de": (0.01, 0.5, 0.01, "tau_de [s]"),
-    "load_torque": (-1.0, 1.0, 0.05, "load [N m]"),
-    "load_time": (0.2, 1.8, 0.1, "load at [s]"),
-}
+GAINS = ("Kp", "Ki", "Kd")
+GAIN_UNITS = {"Kp": "V/rad", "Ki": "V/(rad s)", "Kd": "V s/rad"}
+
+
+@dataclass(frozen=True)
+class FSCSettings:
+    """Knobs of the FSC tuner (defaults: the book's default figure).
+
+    Parameters
+    ----------
+    kp_spread, ki_spread, kd_spread : float
+        Range of each gain, ``[K (1 - s), K (1 + s)]`` around its Ziegler-Nichols value,
+        ``s`` in [0, 1].
+    slope : float
+        Slope of the S/B sigmoids (> 0).
+    e_scale : float
+        ``e_max`` (the error at the edge of the input universe) over the step (> 0).
+    tau_de : float
+        Derivative time scale, s: the error rate at the edge is ``e_max / tau_de`` (> 0).
+    load_torque : float
+        Load step, N m (0: none).
+    load_time : float
+        Time of the load step, s (>= 0).
+    step_rad : float
+        The step, rad (non-zero).
+    t_end, dt : float
+        Run length and sample time, s (at most ``tuner.MAX_SAMPLES`` samples).
+    """
+
+    kp_spread: float = 0.5
+    ki_spread: float = 0.5
+    kd_spread: float = 0.5
+    slope: float = 15.0
+    e_scale: float = 1.0
+    tau_de: float = 0.1
+    load_torque: float = -0.5
+    load_time: float = 1.0
+    step_rad: float = 1.0
+    t_end: float = 2.0
+    dt: float = 1e-3
+
+    def __post_init__(self):
+        check_real(self, ("kp_spread", "ki_spread", "kd_spread", "slope", "e_scale", "tau_de",
+                          "load_torque", "load_time", "step_rad", "t_end", "dt"))
+        for name in ("kp_spread", "ki_spread", "kd_spread"):
+            check_range(self, name, 0.0, 1.0)
+        for name in ("slope", "e_scale", "tau_de"):
+            check_range(self, name, 0.0, lo_open=True)
+        check_range(self, "load_time", 0.0)
+        if self.step_rad == 0:
+            raise ValueError("step_rad must be non-zero, got 0.0")
+        check_samples(self)
+
+
+@dataclass(frozen=True)
+class FSCResult:
+    """One FSC tuner run (see :func:`evaluate`).
+
+    Parameters
+    ----------
+    sim : lynxlab.simulate.SimResult
+        The run (``sim.extra`` holds the gain trajectories ``Kp``, ``Ki``, ``Kd``).
+    ranges : dict
+        ``{"Kp": GainRange, ...}``: the ranges the supervisor moves the gains in.
+    zn : tuple of float
+        The Ziegler-Nichols gains ``(Kp, Ki, Kd)`` the ranges are centred on.
+    stable : bool
+        The run stayed bounded.
+    reason : str
+        Why not, if not.
+    """
+
+    sim: object
+    ranges: dict
+    zn: tuple
+    stable: bool
+    reason: str
+
+
+@functools.lru_cache(maxsize=1)
+def _zn_gains() -> tuple:
+    from ..motor import MOTOR5
+    from ..tuning import ziegler_nichols_ultimate
+
+    return tuple(float(g) for g in ziegler_nichols_ultimate(MOTOR5.tf()).gains)
 
 
 @functools.lru_cache(maxsize=8)
 def _supervisor(slope: float):
-    from lynxlab.supervisory import FuzzySupervisor
+    from ..supervisory import FuzzySupervisor
 
     return FuzzySupervisor(slope=slope)
 
 
-def _params(overrides):
-    unknown = set(overrides) - set(DEFAULTS)
-    if unknown:
-        raise TypeError(f"unknown tuner parameter(s) {sorted(unknown)}; known: {sorted(DEFAULTS)}")
-    p = {**DEFAULTS, **overrides}
-    for k, v in p.items():
-        if not np.isfinite(float(v)):
-            raise ValueError(f"{k} must be finite, got {v!r}")
-    return p
+def evaluate(settings: FSCSettings = FSCSettings()) -> FSCResult:
+    """One FSC run on motor 5 with the tuner's knobs (no display needed).
 
+    Parameters
+    ----------
+    settings : FSCSettings
+        What to run.
+    """
+    from ..motor import MOTOR5
+    from ..simulate import LoadStep, simulate
+    from ..supervisory import FuzzySupervisoryPID, gain_ranges_around
 
-def run(**overrides):
-    """One FSC run on motor 5 with the tuner's knobs; returns ``(SimResult, ranges)``."""
-    from lynxlab.motor import MOTOR5
-    from lynxlab.simulate import LoadStep, simulate
-    from lynxlab.supervisory import FuzzySupervisoryPID, gain_ranges_around
-    from lynxlab.tuning import ziegler_nichols_ultimate
-
-    p = _params(overrides)
-    zn = ziegler_nichols_ultimate(MOTOR5.tf())
-    ranges = gain_ranges_around(*zn.gains, spread={"Kp": p["kp_spread"], "Ki": p["ki_spread"],
-                                                   "Kd": p["kd_spread"]})
-    step = float(p["step_rad"])
+    if not isinstance(settings, FSCSettings):
+        raise TypeError(f"settings must be an FSCSettings, got {type(settings).__name__}")
+    s = settings
+    zn = _zn_gains()
+    ranges = gain_ranges_around(*zn, spread={"Kp": s.kp_spread, "Ki": s.ki_spread,
+                                             "Kd": s.kd_spread})
     fsc = FuzzySupervisoryPID(ranges["Kp"], ranges["Ki"], ranges["Kd"],
-                              supervisor=_supervisor(float(p["slope"])),
-                              e_max=abs(step) * float(p["e_scale"]), tau_de=float(p["tau_de"]))
-    loads = [LoadStep(float(p["load_time"]), float(p["load_torque"]))] if p["load_torque"] else []
-    res = simulate(MOTOR5, fsc, [step], t_end=float(p["t_end"]), loads=loads)
-    return res, ranges
+                              supervisor=_supervisor(s.slope),
+                              e_max=abs(s.step_rad) * s.e_scale, tau_de=s.tau_de)
+    loads = [LoadStep(s.load_time, s.load_torque)] if s.load_torque else []
+    res = simulate(MOTOR5, fsc, [s.step_rad], t_end=s.t_end, dt=s.dt, loads=loads)
+    return FSCResult(res, ranges, zn, bool(res.stable), res.reason)
 
 
-def figure(res, ranges, fig=None):
-    """Response (top) and the gains Kp, Ki, Kd against their ranges (Fig. 6.18)."""
-    import matplotlib.pyplot as plt
+class FSCTuner(Tuner):
+    """The FSC tuner: joint 5's response and the supervisor's gains (Figs. 6.17-6.18).
 
-    if fig is None:
-        fig, _ = plt.subplots(4, 1, figsize=(7.5, 7.5), sharex=True)
-    axes = fig.axes
-    for ax in axes:
-        ax.clear()
-    axes[0].plot(res.t, np.degrees(res.r[:, 0]), "k--", lw=1, label="reference")
-    axes[0].plot(res.t, np.degrees(res.theta[:, 0]), lw=1.5, label="FSC")
-    axes[0].set_ylabel("theta5 [deg]")
-    axes[0].legend(loc="lower right", fontsize=8)
-    if not res.stable:
-        axes[0].set_title(f"unstable: {res.reason}", color="C3", fontsize=9)
-    for ax, name in zip(axes[1:], ("Kp", "Ki", "Kd"), strict=True):
-        rg = ranges[name]
-        ax.axhspan(float(rg.Kmin), float(rg.Kmax), color="0.9")
-        ax.plot(res.t, res.extra[name][:, 0], lw=1.2)
-        ax.set_ylabel(name)
-    axes[-1].set_xlabel("t [s]")
-    fig.tight_layout()
-    return fig
+    Parameters
+    ----------
+    settings : FSCSettings, optional
+        Initial settings (default :class:`FSCSettings`).
+    **changes
+        Fields to change on top of ``settings``.
+    """
 
+    settings_type = FSCSettings
+    figsize = (7.5, 7.0)
+    controls_per_column = 4
+    live_note = ("sliders for the three gain spreads, the sigmoid slope, the input scaling "
+                 "and the load step redraw the response and the gains as you move them")
+    controls = (
+        Control("kp_spread", "Kp spread", lo=0.0, hi=1.0, step=0.05),
+        Control("ki_spread", "Ki spread", lo=0.0, hi=1.0, step=0.05),
+        Control("kd_spread", "Kd spread", lo=0.0, hi=1.0, step=0.05),
+        Control("slope", "sigmoid slope", lo=4.0, hi=40.0, step=1.0),
+        Control("e_scale", "e_max / step", lo=0.25, hi=4.0, step=0.25),
+        Control("tau_de", "tau_de (s)", lo=0.01, hi=0.5, step=0.01),
+        Control("load_torque", "load (N m)", lo=-1.0, hi=1.0, step=0.05),
+        Control("load_time", "load at (s)", lo=0.2, hi=1.8, step=0.1),
+    )
 
-def static_figure(**overrides):
-    """The tuner's figure at its default state (plus ``overrides``)."""
-    res, ranges = run(**overrides)
-    return figure(res, ranges)
+    #: the run (the module-level :func:`evaluate`)
+    evaluate = staticmethod(evaluate)
 
+    def status(self, result: FSCResult) -> str:
+        """Stable or why not.
 
-def tuner(**overrides):
-    """The live panel (ipywidgets): sliders on the left, the figure redrawn in place."""
-    import ipywidgets as w
-    from IPython.display import display
-    from matplotlib.figure import Figure
+        Parameters
+        ----------
+        result : FSCResult
+            The current result.
+        """
+        if result.stable:
+            return "<span style='font-size:90%'>stable</span>"
+        return f"<b style='color:#c0392b'>unstable</b>: {result.reason}"
 
-    p = _params(overrides)
-    sliders = {k: w.FloatSlider(value=float(p[k]), min=lo, max=hi, step=st, description=desc,
-                                continuous_update=False, style={"description_width": "initial"})
-               for k, (lo, hi, st, desc) in _SLIDERS.items()}
-    out = w.Output()
-    status = w.HTML()
-    fig = Figure(figsize=(7.5, 7.5))
-    fig.subplots(4, 1, sharex=True)
+    def _build(self, fig):
+        from matplotlib.patches import Rectangle
 
-    def redraw(_change=None):
-        vals = {k: s.value for k, s in sliders.items()}
-        res, ranges = run(**{**p, **vals})
-        figure(res, ranges, fig)
-        out.clear_output(wait=True)
-        with out:
-            display(fig)
-        status.value = "stable" if res.stable else f"<b>unstable</b>: {res.reason}"
+        axes = fig.subplots(4, 1, sharex=True, gridspec_kw={"height_ratios": [1.6, 1, 1, 1]})
+        self.axes = axes
+        (self.l_ref,) = axes[0].plot([], [], "k--", lw=1, label="reference")
+        (self.l_y,) = axes[0].plot([], [], "C0", lw=1.5, label="FSC")
+        axes[0].set_ylabel("joint 5 angle (deg)")
+        axes[0].legend(handles=[self.l_ref, self.l_y], loc="lower right", fontsize=8)
+        self.t_bad = axes[0].text(0.5, 0.5, "", transform=axes[0].transAxes, fontsize=16,
+                                  ha="center", color="C3", weight="bold")
+        self.bands, self.l_gain = {}, {}
+        for ax, name, k in zip(axes[1:], GAINS, _zn_gains(), strict=True):
+            band = Rectangle((0.0, 0.0), 1.0, 0.0, transform=ax.get_yaxis_transform(),
+                             color="0.88", zorder=0.5)
+            ax.add_patch(band)
+            self.bands[name] = band
+            (self.l_gain[name],) = ax.plot([], [], "C2", lw=1.2)
+            ax.set_ylim(-0.05 * 2 * k, 2.1 * k)  # every range a spread in [0, 1] allows
+            ax.set_ylabel(f"{name} ({GAIN_UNITS[name]})")
+            ax.grid(True, alpha=0.3)
+        axes[0].grid(True, alpha=0.3)
+        axes[-1].set_xlabel("time (s)")
+        fig.subplots_adjust(left=0.13, right=0.97, top=0.97, bottom=0.07, hspace=0.12)
+        self._animated = [*self.bands.values(), self.l_ref, self.l_y, *self.l_gain.values(),
+                          self.t_bad]
 
-    for s in sliders.values():
-        s.observe(redraw, names="value")
-    redraw()
-    return w.HBox([w.VBox([*sliders.values(), status]), out])
+    def _draw(self, s: FSCSettings, res: FSCResult):
+        sim = res.sim
+        t = sim.t
+        ref = np.degrees(sim.r[:, 0])
+        th = np.degrees(sim.theta[:, 0])
+        self.l_ref.set_data(t, ref)
+        self.l_y.set_data(t, th)
+        for name in GAINS:
+            rg = res.ranges[name]
+            lo, hi = float(np.min(rg.Kmin)), float(np.max(rg.Kmax))
+            self.bands[name].set_y(lo)
+            self.bands[name].set_height(hi - lo)
+            self.l_gain[name].set_data(t, sim.extra[name][:, 0])
+        self.t_bad.set_text("" if res.stable else "unstable")
+        ys = [0.0, float(np.degrees(s.step_rad))]
+        if th.size:
+            ys += [float(np.min(th)), float(np.max(th))]
+        ylim = nice_limits(min(ys), max(ys))
+        key = (ylim, s.t_end)
+        if key != self._key:
+            self.axes[0].set_ylim(*ylim)
+            self.axes[0].set_xlim(0.0, s.t_end)
+        return key

@@ -1,0 +1,539 @@
+"""One shape for the course's three live tuners (PID §3.5, FLC §4.5, FSC §5.3).
+
+Every tuner is the same pipeline::
+
+    settings (frozen, validated dataclass)
+      -> evaluate(settings) -> result (frozen; no display needed)
+      -> figure: built once, its artists updated in place
+      -> static figure (one PNG)  or  widget panel (controls + the same figure as a PNG)
+
+and is called one way from a notebook: ``PIDTuner().show()`` (a bare ``PIDTuner()`` as
+the last line of a cell does the same). Under static output (the book build, see
+:func:`lynxlab.viz.context.static_output`) ``show`` displays the default-state figure as
+one PNG and one line saying what the live version does; in a live kernel it displays
+the controls and the figure, which follows the controls while they are dragged.
+
+**Why it is fast.** The figure is a plain :class:`matplotlib.figure.Figure` (no pyplot,
+so no backend ever shows it a second time) drawn with Agg. What changes with the
+controls (curves, text boxes, bands) is drawn as *animated* artists over a cached
+background: an update costs the simulation, a few ``draw_artist`` calls and one PNG
+encoding. The background (axes, ticks, labels, a control surface) is redrawn only when
+its key changes -- for example when a response outgrows the axis limits, which are
+rounded outward (:func:`nice_limits`) so that small moves do not change them.
+
+**What this module holds**
+
+* :class:`Control` -- one widget of a panel (slider, log slider, toggle, dropdown, box);
+* :class:`Tuner` -- the base class;
+* validation helpers for the settings dataclasses (:func:`check_real`,
+  :func:`check_range`, :func:`check_choice`, :func:`check_bool`, :func:`check_int`,
+  :func:`check_samples`) and the axis helpers :func:`nice_limits`, :func:`nice_ceil`.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from dataclasses import dataclass, fields, replace
+from typing import Any, ClassVar
+
+from ..checks import store_real_fields
+from . import context
+
+__all__ = ["Control", "Tuner", "MAX_SAMPLES", "check_real", "check_range", "check_choice",
+           "check_bool", "check_int", "check_samples", "nice_limits", "nice_ceil"]
+
+#: largest ``t_end / dt`` a tuner run may ask for (the engine's own cap is 2e7)
+MAX_SAMPLES = 200_000
+#: how to get the live version (shown under every static tuner figure)
+HOW_TO_GO_LIVE = ("open this page as a notebook in JupyterLab (<code>python3 tasks.py lab</code>) "
+                  "or with the Binder launch button, and run the cells")
+
+
+# -- validation of settings ------------------------------------------------------------
+def check_real(obj, names) -> None:
+    """Each field in ``names`` must be a finite real number; it is stored as ``float``.
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        The settings being validated (frozen is fine).
+    names : iterable of str
+        Field names.
+    """
+    store_real_fields(obj, tuple(names))
+
+
+def check_range(obj, name: str, lo: float | None = None, hi: float | None = None, *,
+                lo_open: bool = False, hi_open: bool = False) -> None:
+    """Field ``name`` must lie in the interval from ``lo`` to ``hi`` (None: unbounded).
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        The settings.
+    name : str
+        The field (already a float, see :func:`check_real`).
+    lo, hi : float, optional
+        Bounds.
+    lo_open, hi_open : bool
+        Exclude the bound itself.
+    """
+    v = getattr(obj, name)
+    bad = ((lo is not None and (v <= lo if lo_open else v < lo))
+           or (hi is not None and (v >= hi if hi_open else v > hi)))
+    if bad:
+        left = "-inf" if lo is None else f"{lo:g}"
+        right = "inf" if hi is None else f"{hi:g}"
+        interval = f"{'(' if lo_open or lo is None else '['}{left}, {right}" \
+                   f"{')' if hi_open or hi is None else ']'}"
+        raise ValueError(f"{name} must be in {interval}, got {v!r}")
+
+
+def check_choice(obj, name: str, options) -> None:
+    """Field ``name`` must be one of ``options``.
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        The settings.
+    name : str
+        The field.
+    options : sequence
+        The allowed values.
+    """
+    v = getattr(obj, name)
+    if isinstance(v, bool) or v not in tuple(options):
+        raise ValueError(f"{name} must be one of {list(options)}, got {v!r}")
+
+
+def check_bool(obj, name: str) -> None:
+    """Field ``name`` must be a ``bool`` (numpy bools are stored as ``bool``).
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        The settings.
+    name : str
+        The field.
+    """
+    v = getattr(obj, name)
+    if type(v).__name__ not in ("bool", "bool_"):
+        raise TypeError(f"{name} must be True or False, got {v!r}")
+    object.__setattr__(obj, name, bool(v))
+
+
+def check_int(obj, name: str, lo: int, hi: int) -> None:
+    """Field ``name`` must be an integer in ``lo..hi`` (a bool is not an integer here).
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        The settings.
+    name : str
+        The field.
+    lo, hi : int
+        Inclusive bounds.
+    """
+    import numbers
+
+    v = getattr(obj, name)
+    if isinstance(v, bool) or not isinstance(v, numbers.Integral):
+        raise TypeError(f"{name} must be an integer in {lo}..{hi}, got {v!r}")
+    if not lo <= v <= hi:
+        raise ValueError(f"{name} must be an integer in {lo}..{hi}, got {v!r}")
+    object.__setattr__(obj, name, int(v))
+
+
+def check_samples(obj, t_end: str = "t_end", dt: str = "dt",
+                  max_samples: int = MAX_SAMPLES) -> None:
+    """``t_end`` and ``dt`` must be > 0 with ``1 <= t_end/dt <= max_samples``.
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        The settings (both fields already floats).
+    t_end, dt : str
+        Names of the final-time and sample-time fields, s.
+    max_samples : int
+        Cap on the number of samples (a tuner update must stay interactive).
+    """
+    check_range(obj, dt, 0.0, lo_open=True)
+    check_range(obj, t_end, 0.0, lo_open=True)
+    n = getattr(obj, t_end) / getattr(obj, dt)
+    if not 1 <= round(n) <= max_samples:
+        raise ValueError(f"{t_end}/{dt} must give 1..{max_samples} samples, got {n:.6g} "
+                         f"({t_end}={getattr(obj, t_end):g} s, {dt}={getattr(obj, dt):g} s)")
+
+
+# -- axis helpers ----------------------------------------------------------------------
+def nice_ceil(x: float, steps: tuple = (1.0, 2.0, 5.0)) -> float:
+    """The smallest ``m x 10^k`` (``m`` in ``steps``) that is >= ``x`` (1 for ``x`` <= 0).
+
+    Parameters
+    ----------
+    x : float
+        A positive magnitude.
+    steps : tuple of float
+        Mantissas in [1, 10), increasing (coarser ladders change less often).
+    """
+    if not x > 0 or not math.isfinite(x):
+        return 1.0
+    e = math.floor(math.log10(x))
+    for m in (*steps, 10.0):
+        if m * 10.0**e >= x * (1 - 1e-12):
+            return m * 10.0**e
+    return 10.0 ** (e + 1)
+
+
+def nice_limits(lo: float, hi: float, pad: float = 0.05) -> tuple[float, float]:
+    """Axis limits around ``[lo, hi]``, padded and rounded outward to a coarse grid.
+
+    The grid step is a 1-2-5 number near a tenth of the span, so a curve that moves a
+    little keeps the same limits (and the tuner keeps its cached background).
+
+    Parameters
+    ----------
+    lo, hi : float
+        Data range (finite).
+    pad : float
+        Fraction of the span added on each side before rounding.
+    """
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return (-1.0, 1.0)
+    if hi < lo:
+        lo, hi = hi, lo
+    span = hi - lo or max(abs(hi), 1.0)
+    step = nice_ceil(span / 8.0)
+    a = math.floor((lo - pad * span) / step) * step
+    b = math.ceil((hi + pad * span) / step) * step
+    return (float(a), float(b))
+
+
+# -- the controls ----------------------------------------------------------------------
+@dataclass(frozen=True)
+class Control:
+    """One widget of a tuner panel, bound to one settings field.
+
+    Parameters
+    ----------
+    name : str
+        The settings field it sets.
+    label : str
+        What the reader sees beside it (with the unit).
+    kind : str
+        ``"slider"``, ``"log"`` (log-scale slider; ``lo``/``hi`` are exponents of 10),
+        ``"toggle"`` (buttons), ``"dropdown"`` or ``"check"`` (checkbox).
+    lo, hi, step : float, optional
+        Slider range and step, in the widget's unit.
+    options : tuple, optional
+        ``(label, value)`` pairs for toggles and dropdowns.
+    scale : float
+        Settings value = widget value x ``scale`` (e.g. 1e-3 for a slider in ms).
+    fmt : str, optional
+        Readout format of a slider (e.g. ``".3f"``).
+    """
+
+    name: str
+    label: str
+    kind: str = "slider"
+    lo: float | None = None
+    hi: float | None = None
+    step: float | None = None
+    options: tuple = ()
+    scale: float = 1.0
+    fmt: str | None = None
+
+    def __post_init__(self):
+        kinds = ("slider", "log", "toggle", "dropdown", "check")
+        if self.kind not in kinds:
+            raise ValueError(f"kind must be one of {list(kinds)}, got {self.kind!r}")
+        if self.kind in ("slider", "log") and None in (self.lo, self.hi, self.step):
+            raise ValueError(f"Control {self.name!r}: a {self.kind} needs lo, hi and step")
+        if self.kind in ("toggle", "dropdown") and not self.options:
+            raise ValueError(f"Control {self.name!r}: a {self.kind} needs options")
+
+    def widget(self, value):
+        """The ipywidget for this control, set to the settings ``value``.
+
+        Parameters
+        ----------
+        value : object
+            The settings field's current value (SI).
+        """
+        import ipywidgets as W
+
+        style = {"description_width": "initial"}
+        layout = W.Layout(width="300px")
+        if self.kind == "check":
+            return W.Checkbox(value=bool(value), description=self.label, indent=False)
+        if self.kind == "toggle":
+            return W.ToggleButtons(options=list(self.options), value=value,
+                                   description=self.label, style={**style, "button_width": "84px"})
+        if self.kind == "dropdown":
+            return W.Dropdown(options=list(self.options), value=value, description=self.label,
+                              style=style, layout=layout)
+        common = dict(description=self.label, continuous_update=True, style=style, layout=layout,
+                      step=self.step, min=self.lo, max=self.hi)
+        if self.fmt:
+            common["readout_format"] = self.fmt
+        if self.kind == "log":
+            return W.FloatLogSlider(value=float(value), base=10, **common)
+        return W.FloatSlider(value=float(value) / self.scale, **common)
+
+    def to_setting(self, value):
+        """The settings value for a widget ``value``.
+
+        Parameters
+        ----------
+        value : object
+            What the widget holds.
+        """
+        if self.kind == "slider":
+            return float(value) * self.scale
+        if self.kind == "log":
+            return float(value)
+        return value
+
+
+# -- the base class --------------------------------------------------------------------
+class Tuner:
+    """Base of the live tuners: settings -> :meth:`evaluate` -> result -> figure -> display.
+
+    A subclass sets the class attributes and writes three methods:
+
+    * ``evaluate(settings)`` -- the run (no display; also a module-level function);
+    * ``_build(fig)`` -- create the axes and artists once; put the artists that change
+      with the settings in ``self._animated``, and text that changes with them in
+      ``self._static_only`` (drawn on the static figure; the live panel shows the same
+      numbers as HTML, :meth:`status`, because re-rendering text glyphs on every
+      update would cost more than the simulation);
+    * ``_draw(settings, result)`` -- update those artists in place and return a key (any
+      hashable) of everything else on the figure (limits, titles, a surface): when the key
+      changes, the background is redrawn.
+
+    Parameters
+    ----------
+    settings : dataclass, optional
+        Initial settings, an instance of ``settings_type`` (default
+        :meth:`default_settings`).
+    **changes
+        Fields to change on top of ``settings`` (validated like the dataclass).
+
+    Examples
+    --------
+    >>> from lynxlab.viz.pid_tuner import PIDTuner
+    >>> tu = PIDTuner()                      # doctest: +SKIP
+    >>> tu.update(Kp=20.0).stable            # doctest: +SKIP
+    True
+    >>> tu.show()                            # doctest: +SKIP
+    """
+
+    #: the frozen settings dataclass
+    settings_type: ClassVar[type]
+    #: the panel's widgets, in display order
+    controls: ClassVar[tuple[Control, ...]] = ()
+    #: controls per column in the panel
+    controls_per_column: ClassVar[int] = 4
+    #: figure size, inches
+    figsize: ClassVar[tuple[float, float]] = (8.0, 6.0)
+    #: resolution of the live picture (and of the static one)
+    live_dpi: ClassVar[int] = 80
+    static_dpi: ClassVar[int] = 100
+    #: one sentence: what the live panel lets the reader do
+    live_note: ClassVar[str] = "the live version has sliders"
+
+    def __init__(self, settings=None, **changes):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        s = self.default_settings() if settings is None else settings
+        if not isinstance(s, self.settings_type):
+            raise TypeError(f"settings must be a {self.settings_type.__name__}, "
+                            f"got {type(s).__name__}")
+        self.settings = self._changed(s, changes)
+        self.figure = Figure(figsize=self.figsize, dpi=self.live_dpi)
+        self._canvas = FigureCanvasAgg(self.figure)
+        self._animated: list = []
+        self._static_only: list = []
+        self._bg = None
+        self._bg_key: Any = None
+        self._key: Any = None
+        self._image = None  # the panel's ipywidgets.Image, once built
+        self._status = None
+        self.widgets_by_name: dict = {}
+        self.result = None
+        self._build(self.figure)
+        for a in (*self._animated, *self._static_only):
+            a.set_animated(True)
+        self.update()
+
+    # -- to be written by a subclass -------------------------------------------------
+    @classmethod
+    def default_settings(cls):
+        """The default settings (what the static book shows)."""
+        return cls.settings_type()
+
+    def evaluate(self, settings):  # pragma: no cover - abstract
+        """Run the tuner's simulation for ``settings``; return its frozen result.
+
+        Parameters
+        ----------
+        settings : dataclass
+            An instance of ``settings_type``.
+        """
+        raise NotImplementedError
+
+    def _build(self, fig):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _draw(self, settings, result):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def status(self, result) -> str:
+        """HTML shown above the live picture: the numbers of the static figure's text boxes.
+
+        Parameters
+        ----------
+        result : object
+            What :meth:`evaluate` returned.
+        """
+        return ""
+
+    # -- the pipeline ----------------------------------------------------------------
+    def _changed(self, s, changes):
+        if not changes:
+            return s
+        names = {f.name for f in fields(s)}
+        unknown = sorted(set(changes) - names)
+        if unknown:
+            raise TypeError(f"unknown setting(s) {unknown}; known: {sorted(names)}")
+        return replace(s, **changes)
+
+    def update(self, **changes):
+        """Change settings, re-run :meth:`evaluate`, update the figure in place.
+
+        Parameters
+        ----------
+        **changes
+            Settings fields to change (validated; unknown names raise TypeError).
+
+        Returns
+        -------
+        result
+            The new result (also ``self.result``).
+        """
+        s = self._changed(self.settings, changes)
+        res = self.evaluate(s)
+        self.settings, self.result = s, res
+        self._key = self._draw(s, res)
+        if self._image is not None:
+            self._image.value = self.png()
+            if self._status is not None:
+                self._status.value = self.status(res)
+        return res
+
+    def render(self):
+        """Bring the figure's pixels up to date (blit over the cached background)."""
+        canvas = self._canvas
+        if self.figure.dpi != self.live_dpi:
+            self.figure.set_dpi(self.live_dpi)
+            self._bg = None
+        if self._bg is None or self._key != self._bg_key:
+            canvas.draw()  # animated artists are left out of the background
+            self._bg = canvas.copy_from_bbox(self.figure.bbox)
+            self._bg_key = self._key
+        else:
+            canvas.restore_region(self._bg)
+        for a in self._animated:
+            self.figure.draw_artist(a)
+        return canvas
+
+    def png(self) -> bytes:
+        """The live picture: the current figure at ``live_dpi`` as PNG bytes (fast path)."""
+        from PIL import Image
+
+        canvas = self.render()
+        w, h = canvas.get_width_height()
+        img = Image.frombuffer("RGBA", (w, h), canvas.buffer_rgba(), "raw", "RGBA", 0, 1)
+        buf = io.BytesIO()
+        img.convert("RGB").save(buf, format="png", compress_level=1)
+        return buf.getvalue()
+
+    def static_png(self, dpi: int | None = None) -> bytes:
+        """The current figure as PNG bytes at ``dpi`` (default ``static_dpi``), fully drawn.
+
+        Parameters
+        ----------
+        dpi : int, optional
+            Resolution, dots per inch.
+        """
+        buf = io.BytesIO()
+        self.figure.savefig(buf, format="png", dpi=dpi or self.static_dpi)
+        self._bg = None  # savefig re-rendered the canvas at another size
+        return buf.getvalue()
+
+    # -- display ---------------------------------------------------------------------
+    def snapshot(self):
+        """The current figure as an ``IPython.display.Image`` (one PNG; no widgets)."""
+        from IPython.display import Image
+
+        return Image(data=self.static_png(), format="png")
+
+    def widgets(self):
+        """The live panel: the controls and the figure (an ``ipywidgets.VBox``).
+
+        Every control change calls :meth:`update` (sliders while they are dragged);
+        ``self.widgets_by_name`` maps settings fields to their widgets.
+        """
+        import ipywidgets as W
+
+        ws = {}
+        for c in self.controls:
+            w = c.widget(getattr(self.settings, c.name))
+            w.observe(self._on_change(c), names="value")
+            ws[c.name] = w
+        self.widgets_by_name = ws
+        self._status = W.HTML(self.status(self.result))
+        png = self.png()
+        w, h = self._canvas.get_width_height()
+        # natural size: a stretched PNG is blurred, and an unsized one jumps while loading
+        self._image = W.Image(value=png, format="png",
+                              layout=W.Layout(width=f"{w}px", height=f"{h}px",
+                                              flex="0 0 auto", align_self="flex-start"))
+        self._image.add_class("lynxlab-tuner-figure")
+        k = self.controls_per_column
+        items = list(ws.values())
+        cols = [W.VBox(items[i:i + k]) for i in range(0, len(items), k)]
+        box = W.VBox([W.HBox(cols), self._status, self._image])
+        box.add_class("lynxlab-tuner")
+        return box
+
+    def _on_change(self, control: Control):
+        def handler(change):
+            try:
+                self.update(**{control.name: control.to_setting(change["new"])})
+            except (TypeError, ValueError) as exc:  # the controls allow it, evaluate does not
+                if self._status is not None:
+                    self._status.value = f"<b>not applied:</b> {exc}"
+        return handler
+
+    def static_note(self) -> str:
+        """The line shown under the static figure: what the live version does, and how."""
+        return (f"<p class='lynxlab-tuner-note'><em>Static picture of the default state.</em> "
+                f"Live, {self.live_note}: {HOW_TO_GO_LIVE}.</p>")
+
+    def show(self) -> None:
+        """Display the tuner: a PNG and one line under static output, else the live panel."""
+        from IPython.display import HTML, display
+
+        if context.static_output():
+            display(self.snapshot(), HTML(self.static_note()))
+        else:
+            display(self.widgets())
+
+    def _ipython_display_(self):
+        self.show()
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.settings!r})"
