@@ -15,6 +15,9 @@ exclude_patterns:
   - lynxlab
   - .ci
   - book/_ext
+  - .pytest_cache
+  - .ruff_cache
+  - .hypothesis
 
 execute:
   # The build executes the notebooks (they are committed without outputs). `cache`

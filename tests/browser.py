@@ -88,7 +88,9 @@ class Page:
             self.errors.append(f"{msg.text} ({loc.get('url', '')}:{loc.get('lineNumber', '')})")
 
     def _request_failed(self, req):
-        if req.url not in self.blocked:
+        # ERR_ABORTED is a cancellation (the harness navigated on, or the page dropped the
+        # request); a missing file shows as an HTTP status >= 400 in _response instead
+        if req.url not in self.blocked and "ERR_ABORTED" not in str(req.failure):
             self.failed.append(f"{req.url}: {req.failure}")
 
     def _response(self, resp):

@@ -55,7 +55,8 @@ async () => {
   const cells = Array.from(document.querySelectorAll('main table td'));
   const pad = cells.slice(0, 50).map(td => parseFloat(getComputedStyle(td).paddingLeft));
   const emptyCols = [];
-  document.querySelectorAll('main table').forEach((t, k) => {
+  // data tables (Sphinx's index pages use empty layout columns: not data)
+  document.querySelectorAll('main table:not(.indextable):not(.modindextable)').forEach((t, k) => {
     const rows = Array.from(t.rows).map(r => Array.from(r.cells).map(c => c.textContent.trim()));
     if (!rows.length) return;
     const width = Math.max(...rows.map(r => r.length));
@@ -100,15 +101,16 @@ def reports(built_book):
     SCREENSHOTS.mkdir(parents=True, exist_ok=True)
     out = {}
     with Browser() as browser, serve_dir(built_book) as base:
+        # one page for the whole pass: its HTTP cache keeps MathJax and the theme parsed
+        page = browser.page(1280, 900)
         for rel in _pages(built_book):
-            page = browser.page(1280, 900)
+            page.errors, page.failed, page.blocked = [], [], []
             try:
                 page.goto(base + rel)
                 info = page.page.evaluate(PAGE_JS)
                 name = rel.removesuffix(".html")
                 if name in TUNER_PAGES or info["scenes"]:
                     info["shots"] = _screenshots(page, rel, info)
-                page.pump(0.1)
                 info.update(errors=page.errors, failed=page.failed, blocked=page.blocked)
             except Exception as exc:  # recorded: one bad page must not hide the others
                 info = {"errors": [*page.errors, f"harness: {type(exc).__name__}: {exc}"],
@@ -116,9 +118,8 @@ def reports(built_book):
                         "broken": [], "raw": [], "maths": 0, "untypeset": 0, "merror": 0,
                         "padding": None, "emptyCols": [], "scenes": 0, "figureText": 0,
                         "shots": []}
-            finally:
-                page.close()
             out[rel] = info
+        page.close()
     (SCREENSHOTS / "pages.json").write_text(json.dumps(out, indent=1))
     return out
 

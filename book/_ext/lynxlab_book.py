@@ -36,6 +36,9 @@ MATHJAX_PARTS = (MATHJAX_ENTRY, "input", "output/chtml", "ui", "a11y", "adaptors
                  "sre/mathmaps/en.json", "sre/mathmaps/base.json", "sre/speech-worker.js")
 
 
+THEME_MODE_JS = "document.documentElement.dataset.mode ||= 'auto';"
+
+
 def mathjax_source() -> Path:
     """The MathJax 3 folder of the installed ``sphinx-mathjax-offline`` package."""
     try:
@@ -65,11 +68,6 @@ def _config_inited(app, config) -> None:
     config.html_static_path = [*config.html_static_path, str(STATIC)]
     if not config.html_favicon:
         config.html_favicon = str(STATIC / "favicon.svg")
-    # pydata-sphinx-theme logs "Got invalid theme mode" on every page when no mode is
-    # stored yet and its default is empty; "auto" follows the reader's system setting
-    options = config.html_theme_options
-    if not options.get("default_mode"):
-        options["default_mode"] = "auto"
     # no thebe: the launch buttons open Binder; a thebe button would load it from a CDN
     config.thebe_config = {**(getattr(config, "thebe_config", None) or {}),
                            "always_load": False}
@@ -79,6 +77,10 @@ def _builder_inited(app) -> None:
     if app.builder.format == "html":
         mathjax_source()  # fail early, before any notebook runs, if MathJax is missing
         app.add_css_file("lynxlab-book.css")
+        # pydata-sphinx-theme logs "Got invalid theme mode" on every page when the reader
+        # has no stored mode (sphinx-book-theme has no default_mode option): start from
+        # "auto", which follows the reader's system setting
+        app.add_js_file(None, body=THEME_MODE_JS, priority=100)
 
 
 def _is_thebe(js) -> bool:

@@ -51,6 +51,7 @@ def trimf(x, a, b, c):
     ``0`` outside ``[a, c]``, rising linearly on ``[a, b]`` to ``1`` at ``b``,
     falling linearly on ``[b, c]``. ``a == b`` (or ``b == c``) gives a
     left (right) shoulder: the membership is 1 at ``b`` and 0 beyond it.
+    A NaN in ``x`` gives NaN (as :func:`gaussmf` and :func:`sigmf` do).
 
     Parameters
     ----------
@@ -58,8 +59,6 @@ def trimf(x, a, b, c):
         Points of the universe.
     a, b, c : float
         Feet and peak, ``a <= b <= c``.
-
-    A NaN in ``x`` gives NaN (as :func:`gaussmf` and :func:`sigmf` do).
     """
     a, b, c = _params("trimf", "abc", (a, b, c))
     if not a <= b <= c:
