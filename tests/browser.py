@@ -1,9 +1,11 @@
 """Browser harness for the acceptance tests and benchmarks (not part of the package).
 
 Playwright (PyPI) drives Debian's headless ``/usr/bin/chromium`` (``executable_path``;
-no browser download). Every page is opened in a context whose network is limited to
-loopback: a request to any other host is aborted and recorded, so a page that needs
-the network fails its test instead of waiting for a CDN.
+no browser download). The browser's network is limited to loopback: every other request
+goes to a proxy on a closed loopback port, fails at once and is recorded as *blocked*,
+so a page that needs the network fails its test instead of waiting for a CDN. (A proxy
+rather than Playwright's request routing: routing disables the HTTP cache and costs a
+round trip through the driver per request, about 0.7 s a page for the book.)
 
 - :func:`chromium_path` -- the browser, or None;
 - :class:`Browser` -- one Chromium; :meth:`Browser.page` opens a :class:`Page` that
@@ -88,9 +90,11 @@ class Page:
             self.errors.append(f"{msg.text} ({loc.get('url', '')}:{loc.get('lineNumber', '')})")
 
     def _request_failed(self, req):
+        if not _is_loopback(req.url):
+            self.blocked.append(req.url)
         # ERR_ABORTED is a cancellation (the harness navigated on, or the page dropped the
         # request); a missing file shows as an HTTP status >= 400 in _response instead
-        if req.url not in self.blocked and "ERR_ABORTED" not in str(req.failure):
+        elif "ERR_ABORTED" not in str(req.failure):
             self.failed.append(f"{req.url}: {req.failure}")
 
     def _response(self, resp):
@@ -154,27 +158,20 @@ class Browser:
             raise FileNotFoundError("chromium not found (run .ci/install_browser.sh)")
         self._pw = sync_playwright().start()
         try:
-            self.browser = self._pw.chromium.launch(executable_path=exe, headless=True,
-                                                    args=list(FLAGS))
+            # a proxy on a port nobody listens on: every non-loopback request fails at once
+            self.browser = self._pw.chromium.launch(
+                executable_path=exe, headless=True, args=list(FLAGS),
+                proxy={"server": f"http://127.0.0.1:{_closed_port()}",
+                       "bypass": "127.0.0.1,localhost,[::1]"})
         except Exception:
             self._pw.stop()
             raise
 
-    def page(self, width: int = 1200, height: int = 900, *, offline: bool = True) -> Page:
-        """A new page in its own context; ``offline``: only loopback is reachable."""
+    def page(self, width: int = 1200, height: int = 900) -> Page:
+        """A new page in its own context (only loopback is reachable, see the module doc)."""
         ctx = self.browser.new_context(viewport={"width": width, "height": height},
                                        device_scale_factor=1, service_workers="block")
-        page = ctx.new_page()
-        wrapped = Page(ctx, page)
-        if offline:
-            def route(r):
-                if _is_loopback(r.request.url):
-                    r.continue_()
-                else:
-                    wrapped.blocked.append(r.request.url)
-                    r.abort("internetdisconnected")
-            ctx.route("**/*", route)
-        return wrapped
+        return Page(ctx, ctx.new_page())
 
     def close(self):
         with contextlib.suppress(Exception):
@@ -189,6 +186,11 @@ class Browser:
         self.close()
 
 
+def _closed_port() -> int:
+    """A loopback port with nothing listening (bound, then released)."""
+    return free_port()
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -200,11 +202,24 @@ def serve_dir(root: str | Path):
     """Serve ``root`` on 127.0.0.1 (a thread); yield the base URL (ending in /)."""
 
     class Quiet(http.server.SimpleHTTPRequestHandler):
+        # keep-alive and a cache lifetime, as a real web server gives a hosted book: the
+        # browser then fetches the theme and MathJax once per test session, not per page
+        protocol_version = "HTTP/1.1"
+
+        def end_headers(self):
+            self.send_header("Cache-Control", "max-age=3600")
+            super().end_headers()
+
         def log_message(self, *args):
             pass
 
-    server = http.server.ThreadingHTTPServer(
-        ("127.0.0.1", 0), functools.partial(Quiet, directory=str(root)))
+    class Server(http.server.ThreadingHTTPServer):
+        daemon_threads = True
+
+        def handle_error(self, request, client_address):
+            pass  # a page the browser left mid-download (broken pipe) is not an error
+
+    server = Server(("127.0.0.1", 0), functools.partial(Quiet, directory=str(root)))
     thread = threading.Thread(target=server.serve_forever, daemon=True)
     thread.start()
     try:
