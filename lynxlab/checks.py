@@ -11,7 +11,10 @@ Every public entry point checks its arguments with these helpers, so that a wron
 * :func:`check_dt` -- the sample time of a controller step;
 * :func:`controller_protocol` -- an object with ``reset(n)`` and a step method;
 * :func:`readonly` / :func:`frozen_mapping` -- immutable views of shared data;
-* :func:`store_real_fields` -- the fields of a frozen dataclass as finite floats.
+* :func:`store_real_fields` -- the fields of a frozen dataclass as finite floats;
+  :func:`field_range`, :func:`field_choice`, :func:`field_bool`, :func:`field_int` and
+  :func:`field_samples` -- the other checks of a frozen settings dataclass (the tuners'),
+  each given the instance and a field name.
 """
 
 from __future__ import annotations
@@ -25,7 +28,8 @@ import numpy as np
 __all__ = [
     "real_scalar", "real_array", "per_joint", "positive_int", "check_dt",
     "controller_protocol", "readonly", "frozen_mapping", "store_real_fields",
-    "joint_signal", "broadcast_inputs", "MAX_SAMPLES",
+    "joint_signal", "broadcast_inputs", "MAX_SAMPLES", "field_range", "field_choice",
+    "field_bool", "field_int", "field_samples",
 ]
 
 #: Largest number of samples a record may hold (keeps a typo in ``t_end``/``n`` from
@@ -239,3 +243,51 @@ def store_real_fields(obj, names, prefix: str = "") -> None:
     for name in names:
         v = real_scalar(f"{prefix}{name}", getattr(obj, name))
         object.__setattr__(obj, name, v)
+
+
+# -- fields of a frozen settings dataclass (obj, field name): checked, stored normalised --
+def field_range(obj, name: str, lo: float | None = None, hi: float | None = None, *,
+                lo_open: bool = False, hi_open: bool = False) -> None:
+    """ValueError unless field ``name`` (a float already) lies between ``lo`` and ``hi``.
+
+    ``None`` leaves a side unbounded; ``lo_open``/``hi_open`` exclude the bound itself.
+    """
+    v = getattr(obj, name)
+    bad = ((lo is not None and (v <= lo if lo_open else v < lo))
+           or (hi is not None and (v >= hi if hi_open else v > hi)))
+    if bad:
+        left = "(-inf" if lo is None else f"{'(' if lo_open else '['}{lo:g}"
+        right = "inf)" if hi is None else f"{hi:g}{')' if hi_open else ']'}"
+        raise ValueError(f"{name} must be in {left}, {right}, got {v!r}")
+
+
+def field_choice(obj, name: str, options) -> None:
+    """ValueError unless field ``name`` is one of ``options`` (a bool never is)."""
+    v = getattr(obj, name)
+    if isinstance(v, bool) or v not in tuple(options):
+        raise ValueError(f"{name} must be one of {list(options)}, got {v!r}")
+
+
+def field_bool(obj, name: str) -> None:
+    """TypeError unless field ``name`` is a Python or numpy bool; stored as ``bool``."""
+    v = getattr(obj, name)
+    if not isinstance(v, (bool, np.bool_)):
+        raise TypeError(f"{name} must be True or False, got {v!r}")
+    object.__setattr__(obj, name, bool(v))
+
+
+def field_int(obj, name: str, lo: int, hi: int) -> None:
+    """Field ``name`` as an int in ``lo..hi`` (see :func:`positive_int`); stored as ``int``."""
+    object.__setattr__(obj, name, positive_int(name, getattr(obj, name), minimum=lo,
+                                               maximum=hi))
+
+
+def field_samples(obj, t_end: str = "t_end", dt: str = "dt",
+                  max_samples: int = MAX_SAMPLES) -> None:
+    """Fields ``t_end`` and ``dt`` (floats, s) must be > 0 and give 1..max_samples samples."""
+    field_range(obj, dt, 0.0, lo_open=True)
+    field_range(obj, t_end, 0.0, lo_open=True)
+    n = getattr(obj, t_end) / getattr(obj, dt)
+    if not 1 <= round(n) <= max_samples:
+        raise ValueError(f"{t_end}/{dt} must give 1..{max_samples} samples, got {n:.6g} "
+                         f"({t_end}={getattr(obj, t_end):g} s, {dt}={getattr(obj, dt):g} s)")

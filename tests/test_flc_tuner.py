@@ -21,7 +21,7 @@ def test_evaluate_matches_a_direct_run():
 
 
 @pytest.mark.parametrize(("field", "value", "exc"), [
-    ("joint", -1, ValueError), ("joint", 5, ValueError), ("joint", 1.0, TypeError),
+    ("joint", -1, ValueError), ("joint", 5, ValueError), ("joint", 1.5, ValueError),
     ("joint", True, TypeError), ("k_e", 0.0, ValueError), ("k_u", -0.1, ValueError),
     ("n_terms", 6, ValueError), ("implication", "max", ValueError),
     ("defuzz", "median", ValueError), ("overlap", np.nan, ValueError),
@@ -34,7 +34,7 @@ def test_bad_settings_name_the_field(field, value, exc):
 
 def test_joint_minus_one_is_not_joint_five():
     # the old tuner indexed LYNX6_MOTORS[-1] and quietly ran joint 5
-    with pytest.raises(ValueError, match="joint must be an integer in 0..4"):
+    with pytest.raises(ValueError, match="joint must be an integer >= 0"):
         FLCTuner(joint=-1)
 
 

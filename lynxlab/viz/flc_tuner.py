@@ -24,16 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .tuner import (
-    Control,
-    Tuner,
-    check_choice,
-    check_int,
-    check_range,
-    check_real,
-    check_samples,
-    nice_limits,
-)
+from ..checks import field_choice, field_int, field_range, field_samples, store_real_fields
+from .tuner import MAX_SAMPLES, Control, Tuner, nice_limits
 
 __all__ = ["FLCSettings", "FLCResult", "Surface", "evaluate", "FLCTuner"]
 
@@ -79,16 +71,16 @@ class FLCSettings:
     dt: float = 1e-3
 
     def __post_init__(self):
-        check_real(self, ("k_e", "k_de", "k_u", "overlap", "t_end", "dt"))
+        store_real_fields(self, ("k_e", "k_de", "k_u", "overlap", "t_end", "dt"))
         for name in ("k_e", "k_de", "k_u"):
-            check_range(self, name, 0.0, lo_open=True)
-        check_range(self, "overlap", 0.3, 3.0)
-        check_choice(self, "n_terms", (5, 7))
+            field_range(self, name, 0.0, lo_open=True)
+        field_range(self, "overlap", 0.3, 3.0)
+        field_choice(self, "n_terms", (5, 7))
         object.__setattr__(self, "n_terms", int(self.n_terms))
-        check_choice(self, "implication", ("min", "prod"))
-        check_choice(self, "defuzz", DEFUZZ)
-        check_int(self, "joint", 0, 4)
-        check_samples(self)
+        field_choice(self, "implication", ("min", "prod"))
+        field_choice(self, "defuzz", DEFUZZ)
+        field_int(self, "joint", 0, 4)
+        field_samples(self, max_samples=MAX_SAMPLES)
 
 
 @dataclass(frozen=True)

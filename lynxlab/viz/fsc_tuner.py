@@ -23,7 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .tuner import Control, Tuner, check_range, check_real, check_samples, nice_limits
+from ..checks import field_range, field_samples, store_real_fields
+from .tuner import MAX_SAMPLES, Control, Tuner, nice_limits
 
 __all__ = ["FSCSettings", "FSCResult", "evaluate", "FSCTuner"]
 
@@ -69,16 +70,17 @@ class FSCSettings:
     dt: float = 1e-3
 
     def __post_init__(self):
-        check_real(self, ("kp_spread", "ki_spread", "kd_spread", "slope", "e_scale", "tau_de",
-                          "load_torque", "load_time", "step_rad", "t_end", "dt"))
+        store_real_fields(self, ("kp_spread", "ki_spread", "kd_spread", "slope", "e_scale",
+                                 "tau_de", "load_torque", "load_time", "step_rad", "t_end",
+                                 "dt"))
         for name in ("kp_spread", "ki_spread", "kd_spread"):
-            check_range(self, name, 0.0, 1.0)
+            field_range(self, name, 0.0, 1.0)
         for name in ("slope", "e_scale", "tau_de"):
-            check_range(self, name, 0.0, lo_open=True)
-        check_range(self, "load_time", 0.0)
+            field_range(self, name, 0.0, lo_open=True)
+        field_range(self, "load_time", 0.0)
         if self.step_rad == 0:
             raise ValueError("step_rad must be non-zero, got 0.0")
-        check_samples(self)
+        field_samples(self, max_samples=MAX_SAMPLES)
 
 
 @dataclass(frozen=True)

@@ -26,17 +26,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import thesis
+from ..checks import field_bool, field_range, field_samples, store_real_fields
 from ..motor import THESIS_MOTOR, DCMotor
-from .tuner import (
-    Control,
-    Tuner,
-    check_bool,
-    check_range,
-    check_real,
-    check_samples,
-    nice_ceil,
-    nice_limits,
-)
+from .tuner import MAX_SAMPLES, Control, Tuner, nice_ceil, nice_limits
 
 __all__ = ["PIDSettings", "PIDResult", "evaluate", "default_settings", "PIDTuner"]
 
@@ -84,13 +76,13 @@ class PIDSettings:
     motor: DCMotor = THESIS_MOTOR
 
     def __post_init__(self):
-        check_real(self, ("Kp", "Ki", "Kd", "Tf", "u_limit", "torque", "t_load",
+        store_real_fields(self, ("Kp", "Ki", "Kd", "Tf", "u_limit", "torque", "t_load",
                           "target_deg", "t_end", "dt"))
         for name in ("Tf", "u_limit", "t_load"):
-            check_range(self, name, 0.0)
-        check_samples(self)
-        check_bool(self, "load")
-        check_bool(self, "feedforward")
+            field_range(self, name, 0.0)
+        field_samples(self, max_samples=MAX_SAMPLES)
+        field_bool(self, "load")
+        field_bool(self, "feedforward")
         if not isinstance(self.motor, DCMotor):
             raise TypeError(f"motor must be a DCMotor, got {type(self.motor).__name__}")
 

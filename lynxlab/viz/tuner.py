@@ -25,9 +25,11 @@ rounded outward (:func:`nice_limits`) so that small moves do not change them.
 
 * :class:`Control` -- one widget of a panel (slider, log slider, toggle, dropdown, box);
 * :class:`Tuner` -- the base class;
-* validation helpers for the settings dataclasses (:func:`check_real`,
-  :func:`check_range`, :func:`check_choice`, :func:`check_bool`, :func:`check_int`,
-  :func:`check_samples`) and the axis helpers :func:`nice_limits`, :func:`nice_ceil`.
+* the axis helpers :func:`nice_limits`, :func:`nice_ceil`.
+
+The settings dataclasses validate their fields with :mod:`lynxlab.checks`
+(``store_real_fields``, ``field_range``, ``field_choice``, ``field_bool``,
+``field_int``, ``field_samples``).
 """
 
 from __future__ import annotations
@@ -37,133 +39,15 @@ import math
 from dataclasses import dataclass, fields, replace
 from typing import Any, ClassVar
 
-from ..checks import store_real_fields
 from . import context
 
-__all__ = ["Control", "Tuner", "MAX_SAMPLES", "check_real", "check_range", "check_choice",
-           "check_bool", "check_int", "check_samples", "nice_limits", "nice_ceil"]
+__all__ = ["Control", "Tuner", "MAX_SAMPLES", "nice_limits", "nice_ceil"]
 
 #: largest ``t_end / dt`` a tuner run may ask for (the engine's own cap is 2e7)
 MAX_SAMPLES = 200_000
 #: how to get the live version (shown under every static tuner figure)
 HOW_TO_GO_LIVE = ("open this page as a notebook in JupyterLab (<code>python3 tasks.py lab</code>) "
                   "or with the Binder launch button, and run the cells")
-
-
-# -- validation of settings ------------------------------------------------------------
-def check_real(obj, names) -> None:
-    """Each field in ``names`` must be a finite real number; it is stored as ``float``.
-
-    Parameters
-    ----------
-    obj : dataclass instance
-        The settings being validated (frozen is fine).
-    names : iterable of str
-        Field names.
-    """
-    store_real_fields(obj, tuple(names))
-
-
-def check_range(obj, name: str, lo: float | None = None, hi: float | None = None, *,
-                lo_open: bool = False, hi_open: bool = False) -> None:
-    """Field ``name`` must lie in the interval from ``lo`` to ``hi`` (None: unbounded).
-
-    Parameters
-    ----------
-    obj : dataclass instance
-        The settings.
-    name : str
-        The field (already a float, see :func:`check_real`).
-    lo, hi : float, optional
-        Bounds.
-    lo_open, hi_open : bool
-        Exclude the bound itself.
-    """
-    v = getattr(obj, name)
-    bad = ((lo is not None and (v <= lo if lo_open else v < lo))
-           or (hi is not None and (v >= hi if hi_open else v > hi)))
-    if bad:
-        left = "-inf" if lo is None else f"{lo:g}"
-        right = "inf" if hi is None else f"{hi:g}"
-        interval = f"{'(' if lo_open or lo is None else '['}{left}, {right}" \
-                   f"{')' if hi_open or hi is None else ']'}"
-        raise ValueError(f"{name} must be in {interval}, got {v!r}")
-
-
-def check_choice(obj, name: str, options) -> None:
-    """Field ``name`` must be one of ``options``.
-
-    Parameters
-    ----------
-    obj : dataclass instance
-        The settings.
-    name : str
-        The field.
-    options : sequence
-        The allowed values.
-    """
-    v = getattr(obj, name)
-    if isinstance(v, bool) or v not in tuple(options):
-        raise ValueError(f"{name} must be one of {list(options)}, got {v!r}")
-
-
-def check_bool(obj, name: str) -> None:
-    """Field ``name`` must be a ``bool`` (numpy bools are stored as ``bool``).
-
-    Parameters
-    ----------
-    obj : dataclass instance
-        The settings.
-    name : str
-        The field.
-    """
-    v = getattr(obj, name)
-    if type(v).__name__ not in ("bool", "bool_"):
-        raise TypeError(f"{name} must be True or False, got {v!r}")
-    object.__setattr__(obj, name, bool(v))
-
-
-def check_int(obj, name: str, lo: int, hi: int) -> None:
-    """Field ``name`` must be an integer in ``lo..hi`` (a bool is not an integer here).
-
-    Parameters
-    ----------
-    obj : dataclass instance
-        The settings.
-    name : str
-        The field.
-    lo, hi : int
-        Inclusive bounds.
-    """
-    import numbers
-
-    v = getattr(obj, name)
-    if isinstance(v, bool) or not isinstance(v, numbers.Integral):
-        raise TypeError(f"{name} must be an integer in {lo}..{hi}, got {v!r}")
-    if not lo <= v <= hi:
-        raise ValueError(f"{name} must be an integer in {lo}..{hi}, got {v!r}")
-    object.__setattr__(obj, name, int(v))
-
-
-def check_samples(obj, t_end: str = "t_end", dt: str = "dt",
-                  max_samples: int = MAX_SAMPLES) -> None:
-    """``t_end`` and ``dt`` must be > 0 with ``1 <= t_end/dt <= max_samples``.
-
-    Parameters
-    ----------
-    obj : dataclass instance
-        The settings (both fields already floats).
-    t_end, dt : str
-        Names of the final-time and sample-time fields, s.
-    max_samples : int
-        Cap on the number of samples (a tuner update must stay interactive).
-    """
-    check_range(obj, dt, 0.0, lo_open=True)
-    check_range(obj, t_end, 0.0, lo_open=True)
-    n = getattr(obj, t_end) / getattr(obj, dt)
-    if not 1 <= round(n) <= max_samples:
-        raise ValueError(f"{t_end}/{dt} must give 1..{max_samples} samples, got {n:.6g} "
-                         f"({t_end}={getattr(obj, t_end):g} s, {dt}={getattr(obj, dt):g} s)")
 
 
 # -- axis helpers ----------------------------------------------------------------------
