@@ -290,10 +290,12 @@ class LabSession:
     ``cells`` become the notebook's code cells. The page is ``self.page`` (a
     :class:`Page`); ``self.port`` the server's port; ``self.marker`` an environment
     entry that the server and its kernels inherit (for finding their child processes).
+    ``env`` adds variables to the server's environment (its kernels inherit them).
     """
 
     def __init__(self, cells: list[str], *, width: int = 1200, height: int = 1000,
-                 timeout: float = 120.0, browser: Browser | None = None):
+                 timeout: float = 120.0, browser: Browser | None = None,
+                 env: dict | None = None):
         import nbformat
 
         self.tmp = Path(tempfile.mkdtemp(prefix="lynxlab-lab-"))
@@ -311,6 +313,7 @@ class LabSession:
         nbformat.write(nb, nbdir / "live.ipynb")
         self.port, self.token = free_port(), secrets.token_hex(16)
         self.marker = f"LYNXLAB_TEST_MARKER=lab-{self.token}"
+        extra_env = env
         env = dict(os.environ, LYNXLAB_TEST_MARKER=f"lab-{self.token}",
                    JUPYTER_CONFIG_DIR=str(self.tmp / "config"),
                    JUPYTER_RUNTIME_DIR=str(self.tmp / "runtime"),
@@ -318,6 +321,7 @@ class LabSession:
                    JUPYTER_PATH=str(Path(sys.prefix) / "share" / "jupyter"))
         for var in ("LYNXLAB_3D_MODE", "LYNXLAB_OUTPUT", "MPLBACKEND"):  # a student's own shell
             env.pop(var, None)
+        env.update(extra_env or {})
         jupyter = Path(sys.executable).with_name("jupyter")
         self.log = open(self.tmp / "lab.log", "w")
         self.proc = subprocess.Popen(
