@@ -87,16 +87,18 @@ def ensure_env() -> dict:
     return env
 
 
-def build_book(env: dict, out: Path | None = None, *, execute: str = "force") -> int:
+def build_book(env: dict, out: Path | None = None, *, execute: str = "force",
+               python: Path | str = PY) -> int:
     """Build the HTML book, warnings as errors.
 
     ``execute="force"`` runs every notebook (CI, the tests); ``"cache"`` re-runs only the
     notebooks whose code changed since the last build (jupyter-cache, in
-    ``_build/.jupyter_cache``) and reuses the stored outputs of the others.
+    ``_build/.jupyter_cache``) and reuses the stored outputs of the others. ``python``
+    is the interpreter that runs the build (the tests pass their own).
     """
     # .ci/jb_build.py is `jupyter-book build` with Sphinx's parallel read (2 jobs), so
     # two notebooks execute at once.
-    cmd = [PY, ROOT / ".ci" / "jb_build.py", "--execute", execute, "build", ".", "-W",
+    cmd = [python, ROOT / ".ci" / "jb_build.py", "--execute", execute, "build", ".", "-W",
            "--keep-going"]
     if execute == "force":
         cmd.append("--all")

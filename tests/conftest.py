@@ -8,8 +8,8 @@ already (``python3 tasks.py book`` writes ``_build/html``); CI never sets it.
 
 from __future__ import annotations
 
+import importlib.util
 import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -18,6 +18,14 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 #: screenshots the browser tests leave for a person to look at
 SCREENSHOTS = ROOT / "_build" / "screenshots"
+
+
+def _tasks():
+    """The repository's tasks.py (not a package module), imported from its file."""
+    spec = importlib.util.spec_from_file_location("lynxlab_tasks", ROOT / "tasks.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 @pytest.fixture(scope="session")
@@ -31,13 +39,10 @@ def built_book(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("book")
     env = dict(os.environ)
     env.setdefault("JUPYTER_PATH", str(Path(sys.prefix) / "share" / "jupyter"))
-    proc = subprocess.run(
-        [sys.executable, str(ROOT / ".ci" / "jb_build.py"), "--execute", "force", "build",
-         str(ROOT), "-W", "--keep-going", "--all", "--path-output", str(out)],
-        cwd=ROOT, env=env, capture_output=True, text=True,
-    )
-    log = proc.stdout[-20000:] + proc.stderr[-20000:]
-    assert proc.returncode == 0, f"book build failed:\n{log}"
+    # the same command as `python3 tasks.py book --force` (its output is captured by
+    # pytest and shown if this fails)
+    rc = _tasks().build_book(env, out, execute="force", python=sys.executable)
+    assert rc == 0, "book build failed: see the captured output"
     return out / "_build" / "html"
 
 

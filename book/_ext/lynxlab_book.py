@@ -33,7 +33,7 @@ MATHJAX_ENTRY = "tex-mml-chtml.js"
 #: extensions, the menu, accessibility); the other bundles and the speech maps of other
 #: languages are left out of the book
 MATHJAX_PARTS = (MATHJAX_ENTRY, "input", "output/chtml", "ui", "a11y", "adaptors",
-                 "sre/mathmaps/en.json", "sre/mathmaps/base.json", "sre/speech-worker.js")
+                 "sre/mathmaps/en.json", "sre/mathmaps/base.json")
 
 
 THEME_MODE_JS = "document.documentElement.dataset.mode ||= 'auto';"
@@ -68,9 +68,6 @@ def _config_inited(app, config) -> None:
     config.html_static_path = [*config.html_static_path, str(STATIC)]
     if not config.html_favicon:
         config.html_favicon = str(STATIC / "favicon.svg")
-    # no thebe: the launch buttons open Binder; a thebe button would load it from a CDN
-    config.thebe_config = {**(getattr(config, "thebe_config", None) or {}),
-                           "always_load": False}
 
 
 def _builder_inited(app) -> None:
@@ -86,7 +83,7 @@ def _builder_inited(app) -> None:
 def _is_thebe(js) -> bool:
     name = getattr(js, "filename", None) or ""
     body = (getattr(js, "attributes", {}) or {}).get("body", "") or ""
-    return "thebe" in name or "THEBE_JS_URL" in body or "thebe" in str(js).lower()
+    return "thebe" in (name or str(js)) or "THEBE_JS_URL" in body
 
 
 def _page_context(app, pagename, templatename, context, doctree) -> None:
