@@ -172,30 +172,54 @@ def cmd_test(args) -> int:
     if args:
         return _run(PY, "-m", "pytest", *args, env=env, check=False)
     # The whole suite. Building the book (every notebook executed) is its longest single
-    # step and mostly waits on one kernel at a time, so it runs beside the tests that do
-    # not need it; the book's own tests (marker "book") then read that build, exactly as
-    # the built_book fixture would have made it (tests/conftest.py, LYNXLAB_BUILT_BOOK).
+    # step, so it starts first and the tests that do not need it run beside it (niced: the
+    # build is the longest path, they fill the idle core). The book's own tests (marker
+    # "book") start the moment the build is done, beside whatever package tests are still
+    # running, and read that build exactly as the built_book fixture would have made it
+    # (tests/conftest.py, LYNXLAB_BUILT_BOOK). Nothing in the suite asserts a wall-clock
+    # time (a busy machine must not fail a correct course): the speed goals are
+    # `tasks.py bench`'s.
     out = ROOT / "_build" / "test-book"
     shutil.rmtree(out, ignore_errors=True)
     out.mkdir(parents=True)
-    log_path = out / "build.log"
+    log_path, book_log = out / "build.log", out / "book-tests.log"
     print(f"+ (background) book build -> {out}, log {log_path}", flush=True)
-    with open(log_path, "w") as log:
-        build = subprocess.Popen([str(c) for c in book_command(out)], cwd=ROOT,
-                                 env={**env, **BOOK_ENV}, stdout=log, stderr=subprocess.STDOUT)
-        try:
-            # niced: the book build is the longest path, these tests fill the idle core
-            rc = _run(*_nice(), PY, "-m", "pytest", "-m", "not book", env=env, check=False)
-        finally:
-            build_rc = build.wait()
+    procs = []
+
+    def start(cmd, run_env, **kw):
+        print("+", " ".join(str(c) for c in cmd), flush=True)
+        procs.append(subprocess.Popen([str(c) for c in cmd], cwd=ROOT, env=run_env, **kw))
+        return procs[-1]
+
+    try:
+        with open(log_path, "w") as log:
+            build = start(book_command(out), {**env, **BOOK_ENV}, stdout=log,
+                          stderr=subprocess.STDOUT)
+        tests = start([*_nice(), PY, "-m", "pytest", "-m", "not book"], env)
+        build_rc = build.wait()
+        book_rc = None
+        if build_rc == 0:
+            print(f"+ (background) book built; the book's tests run beside the package "
+                  f"tests, log {book_log}", flush=True)
+            book_env = dict(env, LYNXLAB_BUILT_BOOK=str(out / "_build" / "html"))
+            with open(book_log, "w") as blog:
+                book = start([PY, "-m", "pytest", "-m", "book", "-p", "no:cacheprovider",
+                              "--basetemp", out / "pytest-book"], book_env, stdout=blog,
+                             stderr=subprocess.STDOUT)
+            book_rc = book.wait()
+        rc = tests.wait()
+    finally:
+        for proc in procs:  # Ctrl-C or an error here: leave nothing running
+            if proc.poll() is None:
+                proc.terminate()
+                proc.wait()
     if build_rc != 0:
         print(log_path.read_text()[-20000:])
         print(f"book build failed (exit {build_rc}): the book's tests cannot run")
         return build_rc
-    env = dict(env, LYNXLAB_BUILT_BOOK=str(out / "_build" / "html"))
-    # then the book's tests. Nothing in the suite asserts a wall-clock time (a busy machine
-    # must not fail a correct course): the speed goals are `tasks.py bench`'s.
-    return rc | _run(PY, "-m", "pytest", "-m", "book", env=env, check=False)
+    print(f"\n--- the book's tests ({book_log}) ---")
+    print(book_log.read_text(), flush=True)
+    return rc | book_rc
 
 
 def lab_command(args, *, euid: int | None = None) -> list:
