@@ -76,7 +76,8 @@ def test_a_new_slope_tabulates_each_distinct_strength_row_once(monkeypatch):
 
 
 def test_the_controllers_list_path_gives_the_tables_numbers():
-    # FuzzySupervisoryPID.step reads the table through its list path for a few joints
+    # FuzzySupervisoryPID.step runs a few joints in plain Python floats (the table's point,
+    # the PID's _advance_few): the same numbers, bit for bit, as the array path
     from lynxlab.ijc import run_ijc
     from lynxlab.motor import LYNX6_MOTORS
     from lynxlab.results import fsc_ranges
@@ -92,6 +93,10 @@ def test_the_controllers_list_path_gives_the_tables_numbers():
     fast = FuzzySupervisoryPID(r["Kp"], r["Ki"], r["Kd"], supervisor=sup)
     plain = FuzzySupervisoryPID(r["Kp"], r["Ki"], r["Kd"], supervisor=sup,
                                 evaluator=table.evaluate)
-    assert fast._lists is not None and plain._lists is None
+    assert fast._point is not None and plain._point is None
     a, b = run_ijc(fast, t_end=0.3), run_ijc(plain, t_end=0.3)
+    assert fast._few and not plain._few
     np.testing.assert_array_equal(a.theta, b.theta)
+    np.testing.assert_array_equal(a.u, b.u)
+    for name in ("Kp", "Ki", "Kd"):
+        np.testing.assert_array_equal(a.extra[name], b.extra[name])

@@ -185,6 +185,29 @@ def test_fast_step_equals_general_step_gains(aw):
     assert np.allclose(a.u, b.u, atol=1e-8, rtol=0)
 
 
+@pytest.mark.parametrize("aw", ["clamp", "none"])
+def test_few_joint_step_is_step_gains_bit_for_bit(aw):
+    # up to PID.SMALL joints, step runs in plain Python floats (_advance_few): the equations
+    # of step_gains' array path in the same order, so the very same numbers, saturation and
+    # anti-windup included; beyond SMALL joints the fused array step agrees to rounding
+    class General(PID):
+        def step(self, r, y, dt):
+            return self.step_gains(r, y, dt, self._Kp, self._Ki, self._Kd)
+
+    kp = np.array([13.0, 6.0, 20.0])
+    kw = dict(Tf=2e-3, u_limit=np.array([5.0, 3.0, 50.0]), antiwindup=aw)
+    run = dict(t_end=1.0, loads=[LoadStep(0.5, -0.05)])
+    a = simulate(THESIS_MOTOR, PID(kp, 30.0, 0.15, **kw), [2.0, 1.0, 0.5], **run)
+    b = simulate(THESIS_MOTOR, General(kp, 30.0, 0.15, **kw), [2.0, 1.0, 0.5], **run)
+    assert np.any(np.abs(a.u) >= 3.0)  # the limits are reached
+    np.testing.assert_array_equal(a.u, b.u)
+    np.testing.assert_array_equal(a.theta, b.theta)
+    copies = PID.SMALL // 3 + 1  # more columns than SMALL: the array path
+    wide = simulate(THESIS_MOTOR, PID(kp, 30.0, 0.15, **kw).tiled(copies),
+                    np.tile([2.0, 1.0, 0.5], copies), **run)
+    assert np.allclose(wide.u[:, :3], a.u, atol=1e-8, rtol=0)
+
+
 # --- hardening issue -------------------------------------------------------------------
 @pytest.mark.parametrize("r, y, name", [
     (np.array([np.nan]), np.array([0.0]), "r"),

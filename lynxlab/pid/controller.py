@@ -53,6 +53,13 @@ DEFAULT_TF = 1e-3
 ANTIWINDUP = ("clamp", "backcalc", "none")
 
 
+def _bad_error(r, y, n):
+    """Raise for a non-finite ``r - y`` (the signal's own error when ``r`` or ``y`` is bad)."""
+    joint_signal("r", r, n)
+    joint_signal("y", y, n)
+    raise ValueError("r - y must be finite, got an overflow")
+
+
 def _overflow():
     raise ValueError("r - y is too large for these gains: the PID output overflows "
                      "(not finite); the controller state is unchanged")
@@ -137,6 +144,9 @@ class PID:
         self._Ki = np.broadcast_to(self.Ki, (n,)).astype(float)
         self._Kd = np.broadcast_to(self.Kd, (n,)).astype(float)
         self._dt = None
+        # the same per-joint values as Python floats, for the few-joint path (_advance_few)
+        self._py = (self._Kp.tolist(), self._Ki.tolist(), self._Kd.tolist(),
+                    None if lim is None else self._lim.tolist())
 
     @property
     def integral(self) -> np.ndarray:
@@ -182,6 +192,13 @@ class PID:
         n = self.n
         if r.shape != (n,) or y.shape != (n,):
             return self.step_gains(r, y, dt, self._Kp, self._Ki, self._Kd)
+        if n <= self.SMALL:  # plain Python floats: the few joints of one arm
+            es = [a - b for a, b in zip(r.tolist(), y.tolist(), strict=True)]
+            s = sum(es)
+            if not s - s == 0.0:  # NaN or inf somewhere (a finite sum: 0)
+                _bad_error(r, y, n)
+            kp, ki, kd, _ = self._py
+            return np.array(self._advance_few(es, dt, kp, ki, kd))
         e = r - y
         kidt, a, b, kda, kdb, ke = self._c
         v = self._v
@@ -254,6 +271,49 @@ class PID:
         v[n:2 * n] = f
         v[2 * n:3 * n] = e
         return u
+
+    #: up to this many joints, :meth:`step` advances the state in plain Python floats
+    #: (:meth:`_advance_few`): for the five joints of the arm numpy's per-call overhead
+    #: (about a microsecond per operation) costs more than the arithmetic
+    SMALL = 16
+
+    def _advance_few(self, es, dt, kps, kis, kds) -> list:
+        """:meth:`_advance` on lists of floats, one joint at a time: the voltages as a list.
+
+        The same equations in the same order of operations as :meth:`_advance` (the
+        same numbers to the last bit), anti-windup included; ``es`` are the finite errors
+        of the ``n`` joints, the gains lists of ``n`` floats. The state stays in the
+        one array :meth:`step` and :meth:`_advance` use.
+        """
+        n = self.n
+        v = self._v.tolist()
+        I_old, f_old, e_prev = v[:n], v[n:2 * n], v[2 * n:]
+        Tf = self.Tf
+        c = Tf + dt
+        us, Is, fs = [], [], []
+        for e, ep, I0, f0, kp, ki, kd in zip(es, e_prev, I_old, f_old, kps, kis, kds, strict=True):
+            f = (Tf * f0 + (e - ep)) / c
+            I = I0 + (ki * dt) * e
+            us.append(kp * e + I + kd * f)
+            Is.append(I)
+            fs.append(f)
+        s = sum(us) + sum(Is) + sum(fs)
+        if not s - s == 0.0 and not all(map(math.isfinite, us + Is + fs)):
+            _overflow()
+        lims = self._py[3]
+        if lims is not None:
+            aw = self.antiwindup
+            g = dt / self._tracking_time() if aw == "backcalc" else 0.0
+            for j, (u, lim, e) in enumerate(zip(us, lims, es, strict=True)):
+                u_sat = min(max(u, -lim), lim)
+                if aw == "clamp":
+                    if u != u_sat and (e > 0) - (e < 0) == (u > 0) - (u < 0):
+                        Is[j] = I_old[j]  # conditional integration: not winding up
+                elif aw == "backcalc":
+                    Is[j] = Is[j] + g * (u_sat - u)
+                us[j] = u_sat
+        self._v[:] = Is + fs + es
+        return us
 
     def _tracking_time(self) -> float:
         if self.Tt is not None:

@@ -14,6 +14,7 @@ import numpy as np
 from ..checks import check_dt, joint_signal, known_keywords, positive_int, real_scalar
 from ..errors import SupervisorError
 from ..pid import PID
+from ..pid.controller import _bad_error
 from .rules import OUTPUTS
 from .supervisor import TAU_DE, FuzzySupervisor, _as_range, default_supervisor
 
@@ -86,10 +87,10 @@ class FuzzySupervisoryPID:
         else:
             self._eval = (self.supervisor.evaluate if self.fast is None
                           else self.supervisor.lookup(self.fast).evaluate)
-        # the table's list path for a few joints (the same numbers as its evaluate)
+        # the table's float path for a few joints (the same numbers as its evaluate)
         table = None if evaluator is not None or self.fast is None \
             else self.supervisor.lookup(self.fast)
-        self._lists = None if table is None else table.evaluate_lists
+        self._point = None if table is None else table.point
         self._small = 0 if table is None else table.SMALL
         self.pid_kwargs = dict(pid_kwargs)
         self._pid = None
@@ -140,6 +141,9 @@ class FuzzySupervisoryPID:
         self._span = np.stack([np.broadcast_to(self.ranges[k].Kmax, (n,)) for k in OUTPUTS]
                               ) - self._Kmin
         self._G = np.stack([np.broadcast_to(g[k], (n,)) for k in OUTPUTS]).astype(float)
+        # a few joints on the table: the whole sample in plain Python floats (_step_few)
+        self._few = self._point is not None and n <= self._small
+        self._few_dt = None
 
     def step(self, r, y, dt):
         """One sample: supervisor -> gains (eqs. 5.1-5.5) -> ``PID.step_gains``."""
@@ -152,11 +156,11 @@ class FuzzySupervisoryPID:
                 and r.dtype == y.dtype == np.float64):
             r = joint_signal("r", r, n)
             y = joint_signal("y", y, n)
+        if self._few:
+            return self._step_few(r, y, dt)
         e = r - y  # eq. (5.1)
         if not e.dot(e) < np.inf and not np.isfinite(e).all():
-            joint_signal("r", r, n)
-            joint_signal("y", y, n)
-            raise ValueError("r - y must be finite, got an overflow")
+            _bad_error(r, y, n)
         if self._emax is None:
             self._emax = np.maximum(np.abs(e), 1e-6) * np.ones(self._n)
         if self._demax is None:
@@ -164,12 +168,46 @@ class FuzzySupervisoryPID:
         de = np.zeros_like(e) if self._e_prev is None else e - self._e_prev  # eq. (5.2)
         self._e_prev = e
         en, dn = e / self._emax, de / (dt * self._demax)
-        if self._lists is not None and n <= self._small:
-            k = self._lists(en.tolist(), dn.tolist())  # the table, no array checks
-        else:
-            k = self._eval(en, dn)
+        k = self._eval(en, dn)
         G = self._G = self._Kmin + self._span * k  # (3, n): Kp, Ki, Kd
         return self._pid._advance(e, dt, G[0], G[1], G[2])  # = step_gains, checks done
+
+    def _step_few(self, r, y, dt):
+        """:meth:`step` for a few joints on the table, in plain Python floats.
+
+        The same equations in the same order of operations as the array path of
+        :meth:`step` (the same numbers to the last bit): for the five joints of the arm,
+        numpy's per-call overhead (about a microsecond per operation) would cost more
+        than the arithmetic. ``r`` and ``y`` are float (n,) arrays here.
+        """
+        n = self._n
+        es = [a - b for a, b in zip(r.tolist(), y.tolist(), strict=True)]  # eq. (5.1)
+        s = sum(es)
+        if not s - s == 0.0:  # NaN or inf somewhere (a finite sum gives 0)
+            _bad_error(r, y, n)
+        if self._few_dt != dt or self._emax is None:
+            if self._emax is None:  # "auto": the first error, as the array path
+                e = np.array(es)
+                self._emax = np.maximum(np.abs(e), 1e-6) * np.ones(n)
+            if self._demax is None:
+                self._demax = self._emax / self.tau_de
+            # per joint: e_max, dt de_max, then Kmin and Kmax - Kmin of Kp, Ki, Kd
+            self._consts = list(zip(self._emax.tolist(), (dt * self._demax).tolist(),
+                                    *self._Kmin.tolist(), *self._span.tolist(), strict=True))
+            self._few_dt = dt
+        prev = es if self._e_prev is None else self._e_prev  # de = 0 at the first sample
+        self._e_prev = es
+        point = self._point
+        kp, ki, kd = [], [], []
+        for (em, dd, a0, a1, a2, s0, s1, s2), e, ep in zip(self._consts, es, prev, strict=True):
+            q0, q1, q2 = point(e / em, (e - ep) / dd)  # eq. (5.2), the table
+            kp.append(a0 + s0 * q0)  # eqs. (5.3)-(5.5)
+            ki.append(a1 + s1 * q1)
+            kd.append(a2 + s2 * q2)
+        u = self._pid._advance_few(es, dt, kp, ki, kd)
+        out = np.array(u + kp + ki + kd)
+        self._G = out[n:].reshape(3, n)  # a new array every step, as the array path's
+        return out[:n]
 
     def tiled(self, copies: int) -> FuzzySupervisoryPID:
         """A fresh controller for ``copies`` arms side by side (per-joint values repeated).

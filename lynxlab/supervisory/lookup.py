@@ -82,8 +82,10 @@ class SupervisorTable:
             coef.reshape(2, 3, 3, -1).transpose(1, 2, 3, 0).reshape(9, -1))
         self._main = main.ravel()
         # the same planes as Python floats, for the few-joint hot path
-        self._coef_py = self._coef.reshape(len(self._main), 2, 9).tolist()
-        self._main_py = self._main.tolist()
+        # the same planes as Python floats, for the few-joint hot path (:meth:`point`):
+        # half the grid step, the last cell index, cells per row, diagonals, planes
+        self._py = (0.5 * (n - 1), n - 2, n - 1, self._main.tolist(),
+                    self._coef.reshape(len(self._main), 2, 9).tolist())
 
     #: up to this many points, :meth:`evaluate` uses plain Python floats (numpy's
     #: per-call overhead dominates for the five joints of a simulation step)
@@ -123,43 +125,54 @@ class SupervisorTable:
     def evaluate_lists(self, es, ds):
         """``(K'p, K'i, K'd)`` as three lists for inputs given as lists of floats.
 
-        The per-sample path of a few joints (the controller's step): the planes of
-        :meth:`evaluate` in plain Python, with no array made or checked. NaN raises
-        :class:`~lynxlab.errors.SupervisorError`.
+        :meth:`point` for each pair: the planes of :meth:`evaluate` in plain Python, with
+        no array made or checked. NaN raises :class:`~lynxlab.errors.SupervisorError`.
 
         Parameters
         ----------
         es, ds : list of float
             Normalised error and error rate per point (clipped to [-1, 1]).
         """
-        n1 = self._n - 1
-        h = 0.5 * n1
-        top = n1 - 1
-        main, coef = self._main_py, self._coef_py
-        o0, o1, o2 = [], [], []
-        for e, d in zip(es, ds, strict=True):
-            if e != e or d != d:
-                raise SupervisorError("supervisor inputs e_n / de_n contain NaN")
-            x = (-1.0 if e < -1.0 else 1.0 if e > 1.0 else e) * h + h
-            y = (-1.0 if d < -1.0 else 1.0 if d > 1.0 else d) * h + h
-            i = int(x)
-            j = int(y)
-            if i > top:
-                i = top
-            if j > top:
-                j = top
-            fx = x - i
-            fy = y - j
-            sq = i * n1 + j
-            c0, c1, c2, c3, c4, c5, c6, c7, c8 = coef[sq][
-                (fx < fy) if main[sq] else (fx + fy > 1.0)]
-            v = c0 + c1 * fx + c2 * fy
-            o0.append(0.0 if v < 0.0 else 1.0 if v > 1.0 else v)
-            v = c3 + c4 * fx + c5 * fy
-            o1.append(0.0 if v < 0.0 else 1.0 if v > 1.0 else v)
-            v = c6 + c7 * fx + c8 * fy
-            o2.append(0.0 if v < 0.0 else 1.0 if v > 1.0 else v)
-        return o0, o1, o2
+        point = self.point
+        out = [point(e, d) for e, d in zip(es, ds, strict=True)]
+        if not out:
+            return [], [], []
+        return tuple(list(col) for col in zip(*out, strict=True))
+
+    def point(self, e_n: float, de_n: float) -> tuple:
+        """``(K'p, K'i, K'd)`` of one point, in plain Python floats (the controller's step).
+
+        The same triangle, plane and clipping as :meth:`evaluate`, the same numbers bit
+        for bit; for the few joints of a simulation step numpy's per-call overhead (about
+        a microsecond per operation) would cost more than the arithmetic.
+
+        Parameters
+        ----------
+        e_n, de_n : float
+            Normalised error and error rate (clipped to [-1, 1]); NaN raises
+            :class:`~lynxlab.errors.SupervisorError`.
+        """
+        if e_n != e_n or de_n != de_n:
+            raise SupervisorError("supervisor inputs e_n / de_n contain NaN")
+        h, top, n1, main, coef = self._py
+        x = (-1.0 if e_n < -1.0 else 1.0 if e_n > 1.0 else e_n) * h + h
+        y = (-1.0 if de_n < -1.0 else 1.0 if de_n > 1.0 else de_n) * h + h
+        i = int(x)
+        j = int(y)
+        if i > top:
+            i = top
+        if j > top:
+            j = top
+        fx = x - i
+        fy = y - j
+        sq = i * n1 + j
+        c0, c1, c2, c3, c4, c5, c6, c7, c8 = coef[sq][(fx < fy) if main[sq] else (fx + fy > 1.0)]
+        v0 = c0 + c1 * fx + c2 * fy
+        v1 = c3 + c4 * fx + c5 * fy
+        v2 = c6 + c7 * fx + c8 * fy
+        return (0.0 if v0 < 0.0 else 1.0 if v0 > 1.0 else v0,
+                0.0 if v1 < 0.0 else 1.0 if v1 > 1.0 else v1,
+                0.0 if v2 < 0.0 else 1.0 if v2 > 1.0 else v2)
 
     def max_error(self, n: int = 2000, seed: int = 0) -> np.ndarray:
         """Largest ``|table - exact|`` per output over ``n`` random inputs (seeded)."""
