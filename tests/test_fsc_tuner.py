@@ -75,7 +75,9 @@ def test_a_new_slope_tabulates_each_distinct_strength_row_once(monkeypatch):
     assert rows < 0.5 * sum(calls)  # the grid repeats strength rows: far fewer evaluated
 
 
-def test_the_controllers_list_path_gives_the_tables_numbers():
+@pytest.mark.parametrize("pid_kwargs", [{}, {"u_limit": 2.0},
+                                        {"u_limit": 2.0, "antiwindup": "none"}])
+def test_the_controllers_list_path_gives_the_tables_numbers(pid_kwargs):
     # FuzzySupervisoryPID.step runs a few joints in plain Python floats (the table's point,
     # the PID's _advance_few): the same numbers, bit for bit, as the array path
     from lynxlab.ijc import run_ijc
@@ -90,13 +92,15 @@ def test_the_controllers_list_path_gives_the_tables_numbers():
     np.testing.assert_array_equal(np.array(table.evaluate_lists(e.tolist(), d.tolist())),
                                   table.evaluate(e, d))
     r = fsc_ranges(LYNX6_MOTORS)
-    fast = FuzzySupervisoryPID(r["Kp"], r["Ki"], r["Kd"], supervisor=sup)
+    fast = FuzzySupervisoryPID(r["Kp"], r["Ki"], r["Kd"], supervisor=sup, **pid_kwargs)
     plain = FuzzySupervisoryPID(r["Kp"], r["Ki"], r["Kd"], supervisor=sup,
-                                evaluator=table.evaluate)
+                                evaluator=table.evaluate, **pid_kwargs)
     assert fast._point is not None and plain._point is None
     a, b = run_ijc(fast, t_end=0.3), run_ijc(plain, t_end=0.3)
     assert fast._few and not plain._few
     np.testing.assert_array_equal(a.theta, b.theta)
     np.testing.assert_array_equal(a.u, b.u)
+    if pid_kwargs:
+        assert np.abs(a.u).max() == 2.0  # the limit is reached
     for name in ("Kp", "Ki", "Kd"):
         np.testing.assert_array_equal(a.extra[name], b.extra[name])

@@ -9,12 +9,14 @@ gains as telemetry.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..checks import check_dt, joint_signal, known_keywords, positive_int, real_scalar
 from ..errors import SupervisorError
 from ..pid import PID
-from ..pid.controller import _bad_error
+from ..pid.controller import _bad_error, _overflow
 from .rules import OUTPUTS
 from .supervisor import TAU_DE, FuzzySupervisor, _as_range, default_supervisor
 
@@ -144,6 +146,7 @@ class FuzzySupervisoryPID:
         # a few joints on the table: the whole sample in plain Python floats (_step_few)
         self._few = self._point is not None and n <= self._small
         self._few_dt = None
+        self._state = [(0.0, 0.0, 0.0)] * n  # I, f, e_prev of the PID (_step_few)
 
     def step(self, r, y, dt):
         """One sample: supervisor -> gains (eqs. 5.1-5.5) -> ``PID.step_gains``."""
@@ -197,17 +200,40 @@ class FuzzySupervisoryPID:
             self._few_dt = dt
         prev = es if self._e_prev is None else self._e_prev  # de = 0 at the first sample
         self._e_prev = es
-        point = self._point
-        kp, ki, kd = [], [], []
-        for (em, dd, a0, a1, a2, s0, s1, s2), e, ep in zip(self._consts, es, prev, strict=True):
+        point, pid = self._point, self._pid
+        if pid._lim is not None:  # saturation and anti-windup: the PID's own float path
+            kp, ki, kd = [], [], []
+            for (em, dd, a0, a1, a2, s0, s1, s2), e, ep in zip(self._consts, es, prev,
+                                                              strict=True):
+                q0, q1, q2 = point(e / em, (e - ep) / dd)  # eq. (5.2), the table
+                kp.append(a0 + s0 * q0)  # eqs. (5.3)-(5.5)
+                ki.append(a1 + s1 * q1)
+                kd.append(a2 + s2 * q2)
+            out = np.array(pid._advance_few(es, dt, kp, ki, kd) + kp + ki + kd)
+            self._G = out[n:].reshape(3, n)  # a new array every step, as the array path's
+            return out[:n]
+        # no limit (the default): the PID's three equations (PID._advance_few) in the same
+        # loop, its state (I, f, e_prev) per joint kept here
+        Tf = pid.Tf
+        c = Tf + dt
+        out, state = [], []
+        for (em, dd, a0, a1, a2, s0, s1, s2), e, ep, (I0, f0, pe) in zip(
+                self._consts, es, prev, self._state, strict=True):
             q0, q1, q2 = point(e / em, (e - ep) / dd)  # eq. (5.2), the table
-            kp.append(a0 + s0 * q0)  # eqs. (5.3)-(5.5)
-            ki.append(a1 + s1 * q1)
-            kd.append(a2 + s2 * q2)
-        u = self._pid._advance_few(es, dt, kp, ki, kd)
-        out = np.array(u + kp + ki + kd)
-        self._G = out[n:].reshape(3, n)  # a new array every step, as the array path's
-        return out[:n]
+            kp = a0 + s0 * q0  # eqs. (5.3)-(5.5)
+            ki = a1 + s1 * q1
+            kd = a2 + s2 * q2
+            f = (Tf * f0 + (e - pe)) / c  # derivative filter, integral, output
+            I = I0 + (ki * dt) * e
+            out += (kp * e + I + kd * f, kp, ki, kd)
+            state.append((I, f, e))
+        s = sum(out)
+        if not s - s == 0.0 and not all(map(math.isfinite, out)):
+            _overflow()  # the state is unchanged
+        self._state = state
+        out = np.array(out).reshape(n, 4).T
+        self._G = out[1:]  # a new array every step, as the array path's
+        return out[0]
 
     def tiled(self, copies: int) -> FuzzySupervisoryPID:
         """A fresh controller for ``copies`` arms side by side (per-joint values repeated).
