@@ -52,27 +52,32 @@ def test_unknown_knob_is_a_type_error():
         FSCTuner(SHORT, gain=3)
 
 
-def test_a_new_slope_tabulates_each_distinct_strength_row_once(monkeypatch):
-    # the sigmoid-slope slider builds a new supervisor table; MamdaniSystem.evaluate
-    # defuzzifies each distinct row of term strengths once: the same table, bit for bit
-    from lynxlab.fuzzy import defuzz as defuzz_mod
-    from lynxlab.fuzzy import inference
-    from lynxlab.supervisory import FuzzySupervisor, SupervisorTable
+@pytest.mark.parametrize("form", ["mimo", "miso"])
+def test_a_new_slope_recomputes_only_the_sigmoid_outputs_bit_for_bit(form, monkeypatch):
+    # the sigmoid-slope slider builds a new supervisor table: the grid's rule strengths and
+    # K'i do not depend on the slope and are reused; K'p and K'd (the same S/B terms) are
+    # defuzzified together, each distinct strength row once -- and the table is still the
+    # supervisor's own evaluation at the grid nodes, bit for bit
+    from lynxlab.supervisory import FuzzySupervisor, SupervisorTable, lookup
 
+    def direct(sup, k):
+        g = np.linspace(-1.0, 1.0, 6 * k + 1)
+        E, D = np.meshgrid(g, g, indexing="ij")
+        return np.stack(sup.evaluate(E.ravel(), D.ravel())).reshape(3, g.size, g.size)
+
+    first = FuzzySupervisor(slope=21.0, form=form)
+    np.testing.assert_array_equal(SupervisorTable(first, 8).values, direct(first, 8))
     calls = []
-    real = defuzz_mod.defuzz
-    monkeypatch.setattr(inference, "defuzz",
-                        lambda u, agg, *a, **k: calls.append(agg.shape[0]) or real(u, agg, *a,
-                                                                                     **k))
-    fast = SupervisorTable(FuzzySupervisor(slope=21.0), 8)
-    rows = sum(calls)
-    monkeypatch.setattr(inference.MamdaniSystem, "DISTINCT_MIN", 10**9)  # every point
-    calls.clear()
-    slow = SupervisorTable(FuzzySupervisor(slope=21.0), 8)
-    assert np.array_equal(fast.values, slow.values)
+    real = lookup._defuzz_rows
+    monkeypatch.setattr(lookup, "_defuzz_rows",
+                        lambda sy, i, rows: calls.append(rows.shape[0]) or real(sy, i, rows))
+    sup = FuzzySupervisor(slope=22.5, form=form)
+    table = SupervisorTable(sup, 8)
     n = (6 * 8 + 1) ** 2
-    assert sum(calls) == 3 * n  # all points, per output
-    assert rows < 0.5 * sum(calls)  # the grid repeats strength rows: far fewer evaluated
+    assert calls == [2 * n]  # one defuzzification, for K'p and K'd
+    np.testing.assert_array_equal(table.values, direct(sup, 8))
+    assert not np.array_equal(table.values[0], SupervisorTable(first, 8).values[0])
+    np.testing.assert_array_equal(table.values[1], SupervisorTable(first, 8).values[1])
 
 
 @pytest.mark.parametrize("pid_kwargs", [{}, {"u_limit": 2.0},

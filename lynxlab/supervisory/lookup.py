@@ -8,11 +8,116 @@ system every sample. The tests hold it to the direct evaluation of
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from ..checks import positive_int
 from ..errors import SupervisorError
+from ..fuzzy.defuzz import defuzz
 from .supervisor import FuzzySupervisor, _float_input
+
+#: the grid's term strengths and output columns of recent tables, keyed by everything
+#: they depend on (the sigmoid-slope slider builds a table per slope: only K'p and K'd
+#: change, the grid's rule strengths and K'i do not)
+_PARTS: dict = {}
+_PARTS_SIZE = 32
+
+
+def _part(key, make):
+    value = _PARTS.get(key)
+    if value is None:
+        value = make()
+        while len(_PARTS) >= _PARTS_SIZE:
+            _PARTS.pop(next(iter(_PARTS)))  # the oldest
+        _PARTS[key] = value
+    return value
+
+
+def _defuzz_rows(system, i, rows):
+    """Crisp output ``i`` of ``system`` for rows of term strengths, each distinct row once.
+
+    What :meth:`lynxlab.fuzzy.inference.MamdaniSystem.evaluate` does after the term
+    strengths (implication, max, defuzzification on the sampled universe), row by row:
+    the same numbers.
+    """
+    var, u = system.outputs[i], system.universes[i]
+    T = np.stack([t(u) for t in var.terms])
+    # distinct rows by a sort on the columns (np.unique(axis=0) sorts void records: slower)
+    order = np.lexsort(rows.T[::-1])
+    srt = rows[order]
+    new = np.empty(srt.shape[0], dtype=bool)
+    new[0] = True
+    np.any(srt[1:] != srt[:-1], axis=1, out=new[1:])
+    uniq = srt[new]
+    inv = np.empty(rows.shape[0], dtype=np.intp)
+    inv[order] = np.cumsum(new) - 1
+    vals = np.empty(uniq.shape[0])
+    for a in range(0, uniq.shape[0], 512):
+        s = uniq[a:a + 512, :, None]
+        agg = (np.minimum(s, T) if system.implication == "min" else s * T).max(axis=-2)
+        vals[a:a + 512] = defuzz(u, agg, system.defuzz, empty=system.no_fire[i])
+    return vals[inv]
+
+
+def _grid_outputs(supervisor, fe, fd, k, chunk=40_000):
+    """``supervisor.evaluate(fe, fd)`` at the table's grid nodes, as a (3, N) array.
+
+    Built from parts kept across tables: the term strengths of the grid (they depend on
+    the inputs, the rules and ``and_op`` only) and each output's column (also on its terms,
+    implication, defuzzifier and rescaling). A new sigmoid slope recomputes K'p and K'd,
+    whose distinct strength rows are defuzzified together (same terms), and reuses the
+    rest. The tests hold the result to ``supervisor.evaluate`` bit for bit.
+
+    Parameters
+    ----------
+    supervisor : FuzzySupervisor
+        The supervisor.
+    fe, fd : numpy.ndarray
+        The grid nodes (normalised error and error rate in [-1, 1]), flattened.
+    k : int
+        The table's ``k`` (part of the cache key, with the grid it makes).
+    chunk : int
+        Points per call of the fuzzy system (memory).
+    """
+    systems = supervisor.systems
+    where = [(systems[0], o) for o in range(3)] if len(systems) == 1 else \
+        [(sy, 0) for sy in systems]
+    base = repr((k, fe.size, supervisor.form, [v.to_dict() for v in supervisor.inputs],
+                 sorted(supervisor.table.items()), systems[0].and_op))
+
+    def strengths():
+        out = [np.empty((fe.size, len(v.terms))) for v in supervisor.outputs]
+        for a in range(0, fe.size, chunk):
+            x = supervisor.normalise_inputs(fe[a:a + chunk], fd[a:a + chunk])
+            ts = systems[0].term_strengths(*x) if len(systems) == 1 else \
+                [sy.term_strengths(*x)[0] for sy in systems]
+            for o in range(3):
+                out[o][a:a + chunk] = ts[o]
+        return out
+
+    S = _part(("strengths", base), strengths)
+    vals = np.empty((3, fe.size))
+    groups: dict = {}
+    for o, (sy, i) in enumerate(where):
+        var = sy.outputs[i]  # what the defuzzification depends on (not the output's name)
+        side = repr(([t.to_dict() for t in var.terms], var.lo, var.hi, sy.implication,
+                     sy.defuzz, sy.resolution, np.asarray(sy.no_fire[i]).tolist()))
+        key = ("column", base, o, side, supervisor.rescale,
+               float(supervisor._lo[o]), float(supervisor._hi[o]))
+        col = _PARTS.get(key)
+        if col is None:
+            groups.setdefault(side, []).append((o, sy, i, key))
+        else:
+            vals[o] = col
+    for items in groups.values():  # outputs with the same terms: one defuzzification
+        _, sy, i, _ = items[0]
+        raw = _defuzz_rows(sy, i, np.concatenate([S[o] for o, *_ in items]))
+        for j, (o, _, _, key) in enumerate(items):
+            col = supervisor.rescaled(o, raw[j * fe.size:(j + 1) * fe.size])
+            col.flags.writeable = False
+            vals[o] = _part(key, lambda col=col: col)
+    return vals
 
 
 class SupervisorTable:
@@ -47,12 +152,7 @@ class SupervisorTable:
         n = 6 * k + 1
         g = np.linspace(-1.0, 1.0, n)
         E, D = np.meshgrid(g, g, indexing="ij")
-        fe, fd = E.ravel(), D.ravel()
-        vals = np.empty((3, fe.size))
-        for a in range(0, fe.size, chunk):
-            out = supervisor.evaluate(fe[a:a + chunk], fd[a:a + chunk])
-            for i in range(3):
-                vals[i, a:a + chunk] = out[i]
+        vals = _grid_outputs(supervisor, E.ravel(), D.ravel(), k, chunk)
         g.flags.writeable = False
         self.grid = g
         self.values = vals.reshape(3, n, n)
@@ -76,16 +176,19 @@ class SupervisorTable:
         sel = np.where(main, 1, 0)
         coef = np.where(sel[None, None, None], planes[1], planes[0])  # (tri, coeff, out, i, j)
         self._coef = np.ascontiguousarray(coef.reshape(2, 3, 3, -1).transpose(3, 0, 2, 1))
-        # the same planes coefficient-major for many points: row (coeff, output), column
-        # 2 square + triangle (one gather of contiguous rows per sample)
-        self._coef_cols = np.ascontiguousarray(
-            coef.reshape(2, 3, 3, -1).transpose(1, 2, 3, 0).reshape(9, -1))
         self._main = main.ravel()
-        # the same planes as Python floats, for the few-joint hot path
         # the same planes as Python floats, for the few-joint hot path (:meth:`point`):
-        # half the grid step, the last cell index, cells per row, diagonals, planes
+        # half the grid step, the last cell index, cells per row, diagonals, and each
+        # square's planes as lists, made when a run first enters the square (a run visits
+        # a few hundred of the grid's squares: converting all of them would cost more)
         self._py = (0.5 * (n - 1), n - 2, n - 1, self._main.tolist(),
-                    self._coef.reshape(len(self._main), 2, 9).tolist())
+                    [None] * len(self._main))
+
+    @functools.cached_property
+    def _coef_cols(self):
+        # the planes coefficient-major for many points: row (coeff, output), column
+        # 2 square + triangle (one gather of contiguous rows per sample)
+        return np.ascontiguousarray(self._coef.transpose(3, 2, 0, 1).reshape(9, -1))
 
     #: up to this many points, :meth:`evaluate` uses plain Python floats (numpy's
     #: per-call overhead dominates for the five joints of a simulation step)
@@ -166,7 +269,10 @@ class SupervisorTable:
         fx = x - i
         fy = y - j
         sq = i * n1 + j
-        c0, c1, c2, c3, c4, c5, c6, c7, c8 = coef[sq][(fx < fy) if main[sq] else (fx + fy > 1.0)]
+        planes = coef[sq]
+        if planes is None:
+            planes = coef[sq] = self._coef[sq].reshape(2, 9).tolist()
+        c0, c1, c2, c3, c4, c5, c6, c7, c8 = planes[(fx < fy) if main[sq] else (fx + fy > 1.0)]
         v0 = c0 + c1 * fx + c2 * fy
         v1 = c3 + c4 * fx + c5 * fy
         v2 = c6 + c7 * fx + c8 * fy

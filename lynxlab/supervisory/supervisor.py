@@ -430,14 +430,27 @@ class FuzzySupervisor:
         >>> [round(float(k), 4) for k in s.evaluate(0.0, 0.0)]
         [1.0, 0.5, 1.0]
         """
-        raw = self.raw(e_n, de_n)
+        return tuple(self.rescaled(i, c, clip=clip) for i, c in enumerate(self.raw(e_n, de_n)))
+
+    def rescaled(self, i: int, c, *, clip=True) -> np.ndarray:
+        """Output ``i``'s raw centroid ``c`` as :meth:`evaluate` returns it (rescaled, clipped).
+
+        ``K' = (c - c_S) / (c_B - c_S)`` clipped to [0, 1] (module docstring); ``c`` itself
+        when the supervisor does not rescale.
+
+        Parameters
+        ----------
+        i : int
+            The output: 0, 1, 2 for K'p, K'i, K'd.
+        c : float or array_like
+            Raw centroids of that output.
+        clip : bool
+            Clip to [0, 1] (against round-off).
+        """
         if not self.rescale:
-            return raw
-        out = []
-        for i, c in enumerate(raw):
-            k = (np.asarray(c) - self._lo[i]) / (self._hi[i] - self._lo[i])
-            out.append(np.clip(k, 0.0, 1.0) if clip else k)
-        return tuple(out)
+            return c
+        k = (np.asarray(c) - self._lo[i]) / (self._hi[i] - self._lo[i])
+        return np.clip(k, 0.0, 1.0) if clip else k
 
     def lookup(self, k: int = 16) -> SupervisorTable:  # noqa: F821 (imported below)
         """The fast path: this supervisor tabulated on a term-aligned grid (cached per ``k``).
