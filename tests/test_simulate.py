@@ -516,3 +516,35 @@ def test_a_run_that_leaves_its_joint_limits_is_not_stable():
         simulate(THESIS_MOTOR, PID(Kp=5.0), ref, t_end=0.1, limits=(1.0, -1.0))
     with pytest.raises(ValueError, match="limits"):
         simulate(THESIS_MOTOR, PID(Kp=5.0), ref, t_end=0.1, limits=(np.nan, 1.0))
+
+
+def test_telemetry_rows_record_what_telemetry_records():
+    # a controller may offer telemetry_rows() (its telemetry as the rows of one array):
+    # the engine records one block per sample, the same numbers as telemetry() gives;
+    # names that are not the same object every sample fall back to telemetry's record
+    class P:
+        def reset(self, n):
+            self.a = np.zeros((2, n))
+
+        def step(self, r, y, dt):
+            e = r - y
+            self.a = np.stack([e, 40.0 * e])
+            return self.a[1]
+
+        def telemetry(self):
+            return {"e": self.a[0], "u": self.a[1]}
+
+    class Rows(P):
+        def telemetry_rows(self):
+            return ("e", "u"), self.a
+
+    class NewNames(P):
+        def telemetry_rows(self):
+            return tuple(["e", "u"]), self.a  # a new tuple each time
+
+    runs = [simulate(THESIS_MOTOR, c(), [1.0, 0.5], t_end=0.05) for c in (P, Rows, NewNames)]
+    for run in runs[1:]:
+        assert set(run.extra) == {"e", "u"}
+        for key in ("e", "u"):
+            np.testing.assert_array_equal(run.extra[key], runs[0].extra[key])
+    np.testing.assert_array_equal(runs[1].extra["u"], runs[1].u)

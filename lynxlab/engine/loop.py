@@ -280,6 +280,12 @@ def record_telemetry(extra: dict, values: dict, k: int, shape: tuple) -> None:
         arr[k] = val
 
 
+def _block_columns(names, block, upto) -> dict:
+    """``telemetry_rows`` records as ``extra`` entries: name -> (T, n), NaN from ``upto``."""
+    block[upto:] = np.nan
+    return {name: block[:, i] for i, name in enumerate(names)}
+
+
 def simulate(
     plants: DCMotor | Sequence[DCMotor],
     controller,
@@ -302,7 +308,10 @@ def simulate(
         columns (one motor per column; identical motors are discretised once).
     controller : object
         ``reset(n)`` and ``step(r, y, dt) -> u`` (volts, (n,)); optional
-        ``telemetry() -> dict[str, (n,)]``, recorded after every step.
+        ``telemetry() -> dict[str, (n,)]``, recorded after every step; a controller
+        whose telemetry is the rows of one array may also offer
+        ``telemetry_rows() -> (names, (m, n) array)`` (the same values, ``names`` the
+        same tuple object every sample), recorded as one block per sample.
     reference : array (n,), array (T, n), or callable ``t -> (n,)``
         Target joint angles, rad. Samples must have ``T = round(t_end/dt) + 1`` rows.
     t_end : float
@@ -403,6 +412,8 @@ def simulate(
     extra: dict[str, np.ndarray] = {}
     UFF = np.empty((T, n)) if feedforward is not None else None
     telemetry = getattr(controller, "telemetry", None)
+    rows = getattr(controller, "telemetry_rows", None) if telemetry is not None else None
+    names = block = None  # telemetry_rows: its names and the (T, m, n) record
 
     controller.reset(n)
     if feedforward is not None:
@@ -444,7 +455,19 @@ def simulate(
                 if u.size != 1:
                     raise ValueError(f"controller.step must return shape ({n},), got {u.shape}")
                 u = np.full(n, float(u.reshape(-1)[0]))
-        if telemetry is not None:
+        if rows is not None:  # one block per sample (see the docstring)
+            got, a = rows()
+            if got is not names:
+                if names is not None:  # other names than before: per name from here on
+                    extra.update(_block_columns(names, block, k))
+                    rows = None
+                    record_telemetry(extra, dict(zip(got, a, strict=True)), k, (T, n))
+                else:
+                    names, block = got, np.full((T, len(got), n), np.nan)
+                    block[k] = a
+            else:
+                block[k] = a
+        elif telemetry is not None:
             record_telemetry(extra, telemetry(), k, (T, n))
         if feedforward is not None:
             uff = _sample(feedforward.step(D[k].copy(), dt), "feedforward.step(d, dt)")
@@ -482,6 +505,8 @@ def simulate(
                                 f"t={t[k] + dt:.6g} s"), k + 1
             break
 
+    if rows is not None and names is not None:
+        extra.update(_block_columns(names, block, T))
     X = XA.reshape(T, 4, n)
     R.flags.writeable = True
     sl = slice(0, last)

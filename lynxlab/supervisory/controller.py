@@ -262,6 +262,13 @@ class FuzzySupervisoryPID:
                                    fast=fast, evaluator=None if self._eval_given is None
                                    else self._eval_given, **scale, **self.pid_kwargs)
 
+    def telemetry_rows(self) -> tuple:
+        """:meth:`telemetry` as ``(("Kp", "Ki", "Kd"), (3, n) array)``: one block per sample.
+
+        The engine records it as one row of a (T, 3, n) array (cheaper than three).
+        """
+        return OUTPUTS, self._G
+
     def telemetry(self) -> dict:
         """The gains used at the last step: ``{"Kp", "Ki", "Kd"}`` each (n,)."""
         G = self._G  # a new array every step (never changed in place): no copies needed
