@@ -29,6 +29,13 @@ def _timed(fn):
     return out, time.perf_counter() - t0
 
 
+def _cpu(fn):
+    """CPU seconds of ``fn()`` (steadier than wall time on a shared machine)."""
+    c0 = time.process_time()
+    fn()
+    return time.process_time() - c0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--t-end", type=float, default=3.0)
@@ -69,8 +76,9 @@ def main(argv=None):
           f"(table build {w_build:.2f} s, once per supervisor; max |table - exact| "
           f"{table.max_error(1000).max():.1e})")
     w_best = min([w_fast] + [_timed(lambda: run_ijc(fsc, t_end=T, dt=dt))[1] for _ in range(2)])
+    c_best = min(_cpu(lambda: run_ijc(fsc, t_end=T, dt=dt)) for _ in range(3))
     goal_line("five-joint FSC, x real time (best of 3)", T / w_best, "x", 50.0, at_most=False,
-              note=load())
+              note=f"CPU time {T / c_best:.1f}x; {load()}")
 
     fsc_x = FuzzySupervisoryPID(ranges["Kp"], ranges["Ki"], ranges["Kd"], supervisor=sup,
                                 fast=None)
