@@ -441,6 +441,7 @@ def simulate(
     R.flags.writeable = False
     step = controller.step
     n2, n3 = 2 * n, 3 * n
+    NXT, TH = XA[:, :n3], XA[:, n:n2]  # per-sample rows as views of one index each
     if dense:
         mdot = M.dot
     else:
@@ -448,7 +449,7 @@ def simulate(
     stable, reason, last = True, "", T
     for k in range(T):
         row = XA[k]
-        u = step(R[k], row[n:n2].copy(), dt)
+        u = step(R[k], TH[k].copy(), dt)
         if type(u) is not np.ndarray or u.shape != (n,) or u.dtype != np.float64:
             u = as_real("controller.step's output", u, f"volts, a float array ({n},)")
             if u.shape != (n,):
@@ -486,14 +487,14 @@ def simulate(
             if not np.all(np.isfinite(row[n3:])):
                 stable, reason, last = False, f"non-finite controller voltage at t={t[k]:.6g} s", k
             break
-        nxt = XA[k + 1, :n3]
+        nxt = NXT[k + 1]
         if dense:
             mdot(row, out=nxt)
         else:
             np.einsum("rcj,cj->rj", Ma, XA3[k], out=nxt.reshape(3, n))
         if WD is not None:
             nxt += WD[k]
-        th = nxt[n:n2]
+        th = TH[k + 1]
         # the sum of squares bounds every column's |theta|; only when it is over the limit
         # (or not finite) is each column looked at (a batch of runs has many columns)
         if not th.dot(th) <= L2 and not np.abs(th).max() <= DIVERGENCE_LIMIT_RAD:
