@@ -193,7 +193,7 @@ class PID:
         if r.shape != (n,) or y.shape != (n,):
             return self.step_gains(r, y, dt, self._Kp, self._Ki, self._Kd)
         if n <= self.SMALL:  # plain Python floats: the few joints of one arm
-            es = [a - b for a, b in zip(r.tolist(), y.tolist(), strict=True)]
+            es = (r - y).tolist()
             s = sum(es)
             if not s - s == 0.0:  # NaN or inf somewhere (a finite sum: 0)
                 _bad_error(r, y, n)

@@ -184,7 +184,7 @@ class FuzzySupervisoryPID:
         than the arithmetic. ``r`` and ``y`` are float (n,) arrays here.
         """
         n = self._n
-        es = [a - b for a, b in zip(r.tolist(), y.tolist(), strict=True)]  # eq. (5.1)
+        es = (r - y).tolist()  # eq. (5.1)
         s = sum(es)
         if not s - s == 0.0:  # NaN or inf somewhere (a finite sum gives 0)
             _bad_error(r, y, n)
