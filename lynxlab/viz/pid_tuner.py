@@ -315,8 +315,11 @@ class PIDTuner(Tuner):
             # scale to the bulk of the voltage: the derivative kick of the step's first
             # sample (hundreds of volts unlimited) would flatten the rest; its peak is printed
             q = 1.1 * float(np.quantile(np.abs(res.u), 0.98))
-            umax = self._key[1] if self._key is not None and 0.3 * self._key[1] <= q <= \
-                self._key[1] else nice_ceil(q)
+            prev_u = None if self._key is None else self._key[1]
+            if prev_u is not None and 0.3 * prev_u <= q <= prev_u:
+                umax = prev_u
+            else:  # grown past the axis (e.g. dragging u_limit up): room for the next steps
+                umax = nice_ceil(2.0 * q if prev_u is not None and q > prev_u else q)
         else:
             self.l_y.set_data([], [])
             self.l_u.set_data([], [])
