@@ -52,31 +52,39 @@ def test_unknown_knob_is_a_type_error():
         FSCTuner(SHORT, gain=3)
 
 
-def test_a_new_slope_tabulates_each_distinct_strength_row_once(monkeypatch):
-    # the sigmoid-slope slider builds a new supervisor table; MamdaniSystem.evaluate
-    # defuzzifies each distinct row of term strengths once: the same table, bit for bit
-    from lynxlab.fuzzy import defuzz as defuzz_mod
-    from lynxlab.fuzzy import inference
-    from lynxlab.supervisory import FuzzySupervisor, SupervisorTable
+@pytest.mark.parametrize("form", ["mimo", "miso"])
+def test_a_new_slope_recomputes_only_the_sigmoid_outputs_bit_for_bit(form, monkeypatch):
+    # the sigmoid-slope slider builds a new supervisor table: the grid's rule strengths and
+    # K'i do not depend on the slope and are reused; K'p and K'd (the same S/B terms) are
+    # defuzzified together, each distinct strength row once -- and the table is still the
+    # supervisor's own evaluation at the grid nodes, bit for bit
+    from lynxlab.supervisory import FuzzySupervisor, SupervisorTable, lookup
 
+    def direct(sup, k):
+        g = np.linspace(-1.0, 1.0, 6 * k + 1)
+        E, D = np.meshgrid(g, g, indexing="ij")
+        return np.stack(sup.evaluate(E.ravel(), D.ravel())).reshape(3, g.size, g.size)
+
+    first = FuzzySupervisor(slope=21.0, form=form)
+    np.testing.assert_array_equal(SupervisorTable(first, 8).values, direct(first, 8))
     calls = []
-    real = defuzz_mod.defuzz
-    monkeypatch.setattr(inference, "defuzz",
-                        lambda u, agg, *a, **k: calls.append(agg.shape[0]) or real(u, agg, *a,
-                                                                                     **k))
-    fast = SupervisorTable(FuzzySupervisor(slope=21.0), 8)
-    rows = sum(calls)
-    monkeypatch.setattr(inference.MamdaniSystem, "DISTINCT_MIN", 10**9)  # every point
-    calls.clear()
-    slow = SupervisorTable(FuzzySupervisor(slope=21.0), 8)
-    assert np.array_equal(fast.values, slow.values)
+    real = lookup._defuzz_rows
+    monkeypatch.setattr(lookup, "_defuzz_rows",
+                        lambda sy, i, rows: calls.append(rows.shape[0]) or real(sy, i, rows))
+    sup = FuzzySupervisor(slope=22.5, form=form)
+    table = SupervisorTable(sup, 8)
     n = (6 * 8 + 1) ** 2
-    assert sum(calls) == 3 * n  # all points, per output
-    assert rows < 0.5 * sum(calls)  # the grid repeats strength rows: far fewer evaluated
+    assert calls == [2 * n]  # one defuzzification, for K'p and K'd
+    np.testing.assert_array_equal(table.values, direct(sup, 8))
+    assert not np.array_equal(table.values[0], SupervisorTable(first, 8).values[0])
+    np.testing.assert_array_equal(table.values[1], SupervisorTable(first, 8).values[1])
 
 
-def test_the_controllers_list_path_gives_the_tables_numbers():
-    # FuzzySupervisoryPID.step reads the table through its list path for a few joints
+@pytest.mark.parametrize("pid_kwargs", [{}, {"u_limit": 2.0},
+                                        {"u_limit": 2.0, "antiwindup": "none"}])
+def test_the_controllers_list_path_gives_the_tables_numbers(pid_kwargs):
+    # FuzzySupervisoryPID.step runs a few joints in plain Python floats (the table's point,
+    # the PID's _advance_few): the same numbers, bit for bit, as the array path
     from lynxlab.ijc import run_ijc
     from lynxlab.motor import LYNX6_MOTORS
     from lynxlab.results import fsc_ranges
@@ -89,9 +97,15 @@ def test_the_controllers_list_path_gives_the_tables_numbers():
     np.testing.assert_array_equal(np.array(table.evaluate_lists(e.tolist(), d.tolist())),
                                   table.evaluate(e, d))
     r = fsc_ranges(LYNX6_MOTORS)
-    fast = FuzzySupervisoryPID(r["Kp"], r["Ki"], r["Kd"], supervisor=sup)
+    fast = FuzzySupervisoryPID(r["Kp"], r["Ki"], r["Kd"], supervisor=sup, **pid_kwargs)
     plain = FuzzySupervisoryPID(r["Kp"], r["Ki"], r["Kd"], supervisor=sup,
-                                evaluator=table.evaluate)
-    assert fast._lists is not None and plain._lists is None
+                                evaluator=table.evaluate, **pid_kwargs)
+    assert fast._point is not None and plain._point is None
     a, b = run_ijc(fast, t_end=0.3), run_ijc(plain, t_end=0.3)
+    assert fast._few and not plain._few
     np.testing.assert_array_equal(a.theta, b.theta)
+    np.testing.assert_array_equal(a.u, b.u)
+    if pid_kwargs:
+        assert np.abs(a.u).max() == 2.0  # the limit is reached
+    for name in ("Kp", "Ki", "Kd"):
+        np.testing.assert_array_equal(a.extra[name], b.extra[name])

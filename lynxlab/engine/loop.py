@@ -280,6 +280,12 @@ def record_telemetry(extra: dict, values: dict, k: int, shape: tuple) -> None:
         arr[k] = val
 
 
+def _block_columns(names, block, upto) -> dict:
+    """``telemetry_rows`` records as ``extra`` entries: name -> (T, n), NaN from ``upto``."""
+    block[upto:] = np.nan
+    return {name: block[:, i] for i, name in enumerate(names)}
+
+
 def simulate(
     plants: DCMotor | Sequence[DCMotor],
     controller,
@@ -302,7 +308,10 @@ def simulate(
         columns (one motor per column; identical motors are discretised once).
     controller : object
         ``reset(n)`` and ``step(r, y, dt) -> u`` (volts, (n,)); optional
-        ``telemetry() -> dict[str, (n,)]``, recorded after every step.
+        ``telemetry() -> dict[str, (n,)]``, recorded after every step; a controller
+        whose telemetry is the rows of one array may also offer
+        ``telemetry_rows() -> (names, (m, n) array)`` (the same values, ``names`` the
+        same tuple object every sample), recorded as one block per sample.
     reference : array (n,), array (T, n), or callable ``t -> (n,)``
         Target joint angles, rad. Samples must have ``T = round(t_end/dt) + 1`` rows.
     t_end : float
@@ -403,6 +412,8 @@ def simulate(
     extra: dict[str, np.ndarray] = {}
     UFF = np.empty((T, n)) if feedforward is not None else None
     telemetry = getattr(controller, "telemetry", None)
+    rows = getattr(controller, "telemetry_rows", None) if telemetry is not None else None
+    names = block = None  # telemetry_rows: its names and the (T, m, n) record
 
     controller.reset(n)
     if feedforward is not None:
@@ -430,6 +441,7 @@ def simulate(
     R.flags.writeable = False
     step = controller.step
     n2, n3 = 2 * n, 3 * n
+    NXT, TH = XA[:, :n3], XA[:, n:n2]  # per-sample rows as views of one index each
     if dense:
         mdot = M.dot
     else:
@@ -437,14 +449,26 @@ def simulate(
     stable, reason, last = True, "", T
     for k in range(T):
         row = XA[k]
-        u = step(R[k], row[n:n2].copy(), dt)
+        u = step(R[k], TH[k].copy(), dt)
         if type(u) is not np.ndarray or u.shape != (n,) or u.dtype != np.float64:
             u = as_real("controller.step's output", u, f"volts, a float array ({n},)")
             if u.shape != (n,):
                 if u.size != 1:
                     raise ValueError(f"controller.step must return shape ({n},), got {u.shape}")
                 u = np.full(n, float(u.reshape(-1)[0]))
-        if telemetry is not None:
+        if rows is not None:  # one block per sample (see the docstring)
+            got, a = rows()
+            if got is not names:
+                if names is not None:  # other names than before: per name from here on
+                    extra.update(_block_columns(names, block, k))
+                    rows = None
+                    record_telemetry(extra, dict(zip(got, a, strict=True)), k, (T, n))
+                else:
+                    names, block = got, np.full((T, len(got), n), np.nan)
+                    block[k] = a
+            else:
+                block[k] = a
+        elif telemetry is not None:
             record_telemetry(extra, telemetry(), k, (T, n))
         if feedforward is not None:
             uff = _sample(feedforward.step(D[k].copy(), dt), "feedforward.step(d, dt)")
@@ -463,14 +487,14 @@ def simulate(
             if not np.all(np.isfinite(row[n3:])):
                 stable, reason, last = False, f"non-finite controller voltage at t={t[k]:.6g} s", k
             break
-        nxt = XA[k + 1, :n3]
+        nxt = NXT[k + 1]
         if dense:
             mdot(row, out=nxt)
         else:
             np.einsum("rcj,cj->rj", Ma, XA3[k], out=nxt.reshape(3, n))
         if WD is not None:
             nxt += WD[k]
-        th = nxt[n:n2]
+        th = TH[k + 1]
         # the sum of squares bounds every column's |theta|; only when it is over the limit
         # (or not finite) is each column looked at (a batch of runs has many columns)
         if not th.dot(th) <= L2 and not np.abs(th).max() <= DIVERGENCE_LIMIT_RAD:
@@ -482,6 +506,8 @@ def simulate(
                                 f"t={t[k] + dt:.6g} s"), k + 1
             break
 
+    if rows is not None and names is not None:
+        extra.update(_block_columns(names, block, T))
     X = XA.reshape(T, 4, n)
     R.flags.writeable = True
     sl = slice(0, last)
