@@ -76,3 +76,90 @@ def test_executed_notebooks_hold_their_figures(built_book, executed_notebooks):
     assert not empty, f"notebooks that draw but produced no image: {empty}"
     assert not reprs, f"figures shown as text instead of a picture: {reprs}"
     assert images >= 58, f"only {images} figures in the whole book"
+
+
+# -- figure references (issue 22): "Figure 6.3", never a typed number -------------------
+def _tiny_png() -> str:
+    import base64
+    import io
+
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.new("RGB", (40, 30), (30, 90, 200)).save(buf, format="PNG")
+    return base64.b64encode(buf.getvalue()).decode()
+
+
+def _notebook(cells: list) -> str:
+    nb = {"nbformat": 4, "nbformat_minor": 5, "cells": cells,
+          "metadata": {"kernelspec": {"name": "python3", "display_name": "Python 3",
+                                      "language": "python"}}}
+    return json.dumps(nb)
+
+
+def _md(text: str) -> dict:
+    return {"cell_type": "markdown", "metadata": {}, "source": text}
+
+
+def _figure_cell(png: str) -> dict:
+    return {"cell_type": "code", "metadata": {}, "execution_count": 1, "source": "plot()",
+            "outputs": [{"output_type": "display_data", "metadata": {},
+                         "data": {"image/png": png, "text/plain": "<Figure>"}}]}
+
+
+def _build_tiny_book(tmp_path: Path, cells: list) -> tuple[int, str, str]:
+    """A two-page Sphinx book with the book's extension; (returncode, log, page HTML)."""
+    import os
+    import subprocess
+    import sys
+
+    src = tmp_path / "src"
+    src.mkdir()
+    (src / "conf.py").write_text(
+        "import sys\n"
+        f"sys.path.insert(0, {str(ROOT / 'book' / '_ext')!r})\n"
+        "extensions = ['myst_nb', 'lynxlab_book']\n"
+        "nb_execution_mode = 'off'\n"
+        "myst_enable_extensions = ['colon_fence']\n"
+        "html_theme = 'basic'\n", encoding="utf-8")
+    (src / "index.md").write_text("# Book\n\n```{toctree}\n:numbered:\npage\n```\n",
+                                  encoding="utf-8")
+    (src / "page.ipynb").write_text(_notebook(cells), encoding="utf-8")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONSTARTUP"}
+    run = subprocess.run([sys.executable, "-m", "sphinx", "-b", "html", "-W", "-q",
+                          str(src), str(tmp_path / "out")], capture_output=True, text=True,
+                         env=env, timeout=120)
+    page = tmp_path / "out" / "page.html"
+    return (run.returncode, run.stdout + run.stderr,
+            page.read_text(encoding="utf-8") if page.is_file() else "")
+
+
+def test_a_label_above_a_figure_cell_gives_numref_its_number(tmp_path):
+    """``(fig-b)=`` above the second figure cell: ``{numref}`fig-b``` reads "Figure 1.2",
+    the number in that figure's caption (adding a figure before it renumbers both)."""
+    import re
+
+    png = _tiny_png()
+    rc, log, html = _build_tiny_book(tmp_path, [
+        _md("# Page\n\nAs {numref}`fig-b` shows, and {numref}`fig-a`.\n\n(fig-a)="),
+        _figure_cell(png),
+        _md("Some text.\n\n(fig-b)="),
+        _figure_cell(png),
+    ])
+    assert rc == 0, log
+    links = re.findall(r'<a class="reference internal" href="#(fig-[ab])">'
+                       r'<span class="std std-numref">([^<]*)</span></a>', html)
+    assert links == [("fig-b", "Figure 1.2"), ("fig-a", "Figure 1.1")], links
+    for ident, text in links:  # the link's text is the number of the figure it points at
+        m = re.search(rf'<figure[^>]*id="{ident}".*?'
+                      r'<span class="caption-number">([^<]*?)\s*</span>', html, re.S)
+        assert m and m.group(1) == text, (ident, m and m.group(1))
+
+
+def test_a_label_above_a_cell_without_a_figure_fails_the_build(tmp_path):
+    rc, log, _ = _build_tiny_book(tmp_path, [
+        _md("# Page\n\nSee {numref}`fig-none`.\n\n(fig-none)="),
+        {"cell_type": "code", "metadata": {}, "execution_count": 1, "source": "1",
+         "outputs": []},
+    ])
+    assert rc != 0 and "fig-none" in log, log

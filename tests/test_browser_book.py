@@ -41,12 +41,6 @@ MIN_CONTRAST = 4.5
 MIN_FIGURE_TEXT_PX = 9.0
 #: what a page's first view may load (HTML, scripts, styles, fonts, images, data)
 MAX_FIRST_VIEW_BYTES = 2_000_000
-#: pages whose first view is known to exceed MAX_FIRST_VIEW_BYTES, with why and the budget
-#: they keep (issue 22; the lead decides whether to split them)
-HEAVY_PAGES = {
-    # a 260 KB workspace figure on the first screen
-    "book/02_kinematics_and_modelling/03_workspace_and_jacobian.html": 2_150_000,
-}
 #: pages also read at a phone's width (the issue's examples)
 PHONE_PAGES = ("book/02_kinematics_and_modelling/01_dh_and_forward_kinematics.html",
                "book/03_pid_control/06_step_response_metrics.html",
@@ -495,7 +489,7 @@ def test_first_view_of_every_page_is_light(reports):
     heavy = {p: (round(r["weight"]["bytes"] / 1e6, 2), r["weight"]["big"])
              for p, r in reports.items()
              if r["weight"]
-             and r["weight"]["bytes"] > HEAVY_PAGES.get(p, MAX_FIRST_VIEW_BYTES)}
+             and r["weight"]["bytes"] > MAX_FIRST_VIEW_BYTES}
     measured = [r["weight"]["bytes"] for r in reports.values() if r["weight"]]
     assert measured and min(measured) > 50_000, "page weight not measured"
     assert not heavy, f"first view above {MAX_FIRST_VIEW_BYTES / 1e6} MB: {heavy}"

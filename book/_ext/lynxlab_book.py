@@ -18,6 +18,9 @@ Loaded from ``_config.yml`` (``sphinx: local_extensions``). It
   and alt text come from the figure's own title, axes and legend: the kernels run
   ``kernel_startup.py`` (``PYTHONSTARTUP``), which writes that description into each
   PNG's metadata (:mod:`lynxlab.viz.figure_text`), and :class:`OutputFigures` reads it;
+  a label on the last line of the markdown cell above the cell, ``(fig-workspace)=``,
+  names its first figure, so the prose says ``{numref}`fig-workspace``` ("Figure 2.3",
+  the number computed, never typed; :func:`name_cell_figures`);
 - loads ``lynxlab-book.js``: figures open full size on a click, and whatever is wider
   than the column shows that it scrolls;
 - renders the **API docstrings' maths**: ``$x$`` (the notebooks' notation, used in the
@@ -118,6 +121,39 @@ class OutputFigures(SphinxTransform):
             parent.replace(img, fig)
             fig += img
             fig += nodes.caption("", (title + ".") if title else UNDESCRIBED)
+        name_cell_figures(self.document)
+
+
+def name_cell_figures(document) -> list[str]:
+    """Give a cell's first figure the label written just above the cell; the names moved.
+
+    A MyST target on the last line of the markdown cell above a code cell, ``(fig-x)=``,
+    names what follows it: docutils moves the label onto the code cell's container
+    (``PropagateTargets``). Here it moves on to the first figure the cell outputs, so
+    ``{numref}`fig-x``` reads "Figure 6.3" with the number Sphinx gives that figure, and
+    ``{ref}`` shows its caption. The number is never typed, so it cannot go stale when a
+    figure is added before it. A label above a cell that draws no figure stays where it is
+    (a reference to it fails the ``-W`` build: numref finds no number).
+    """
+    moved = []
+    for cell in list(document.findall(nodes.container)):
+        if cell.get("nb_element") != "cell_code" or not cell["names"]:
+            continue
+        fig = next((f for f in cell.findall(nodes.figure)
+                    if "lynxlab-output-figure" in f["classes"]), None)
+        if fig is None:
+            continue
+        for name in list(cell["names"]):
+            ident = document.nameids.get(name)
+            if ident not in cell["ids"]:
+                continue
+            cell["ids"].remove(ident)
+            cell["names"].remove(name)
+            fig["ids"].insert(0, ident)  # its permalink: the name, not a count
+            fig["names"].append(name)
+            document.ids[ident] = fig
+            moved.append(name)
+    return moved
 
 
 def _image_file(env, uri: str) -> str:

@@ -216,12 +216,15 @@ def plot_workspace(robot, n: int = 20000, seed: int = 0, axes=None, color="C0"):
     top, side = axes
     P = workspace_points(robot, n, seed)
     S = workspace_points(robot, n, seed + 1, fixed={0: 0.0})
-    top.scatter(P[:, 0], P[:, 1], s=1, alpha=0.25, color=color, rasterized=True)
+    # opaque dots without edges: the same picture as translucent ones, but a PNG a third
+    # the size (translucent overlaps make every pixel a different shade; issue 22)
+    dots = dict(s=1, linewidths=0, color=color, rasterized=True)
+    top.scatter(P[:, 0], P[:, 1], **dots)
     top.set_xlabel("x [m]")
     top.set_ylabel("y [m]")
     top.set_title("top view")
     top.set_aspect("equal")
-    side.scatter(S[:, 0], S[:, 2], s=1, alpha=0.25, color=color, rasterized=True)
+    side.scatter(S[:, 0], S[:, 2], **dots)
     side.axhline(0.0, color="0.5", lw=1)
     side.set_xlabel("r [m] (q1 = 0)")
     side.set_ylabel("z [m]")
