@@ -107,6 +107,7 @@ async () => {
     scenes: document.querySelectorAll('.lynxlab-meshcat').length,
     figureText: (main.textContent.match(/<Figure size [^>]*>/g) || []).length,
     figures: figuresShown(),
+    tocCut: await tocCut(),
     overflow: await overflowing(),
     outputs: Array.from(document.querySelectorAll('.cell_output pre'))
         .map(p => p.textContent).filter(t => /[A-Z][A-Za-z0-9]+\(|np\.float64/.test(t))
@@ -214,6 +215,24 @@ HELPERS_JS = r"""
     return {cut: cut.slice(0, 8), ncut: cut.length, unwrapped: wrapped.slice(0, 5),
             pageWider: page, cues: document.documentElement.dataset.lynxlabCues || null};
   };
+  // a figure over the right margin's "Contents" box while that box shows: its entries
+  // are cut off by the figure (lynxlab-book.js fades the box out instead)
+  window.tocCut = async () => {
+    const toc = document.querySelector('.bd-sidebar-secondary');
+    if (!toc || !toc.getClientRects().length) return [];
+    const inner = toc.querySelector('.sidebar-secondary-items') || toc;
+    const r = inner.getBoundingClientRect();
+    if (r.height < 1 || !inner.textContent.trim()) return [];
+    const over = Array.from(document.querySelectorAll('main .cell_output img')).filter(i => {
+      const f = i.getBoundingClientRect();
+      return f.width > 0 && f.right > r.left && f.left < r.right && f.bottom > r.top
+        && f.top < r.bottom;
+    });
+    if (!over.length) return [];
+    await new Promise(res => setTimeout(res, 400));  // the box's fade
+    return parseFloat(getComputedStyle(toc).opacity) > 0.1
+      ? over.map(i => (i.getAttribute('src') || '').slice(-24)) : [];
+  };
   window.pageWeight = () => {
     const nav = performance.getEntriesByType('navigation')[0];
     let bytes = nav ? (nav.decodedBodySize || nav.encodedBodySize) : 0;
@@ -284,6 +303,7 @@ def reports(built_book):
                         "failed": page.failed, "blocked": page.blocked, "images": 0,
                         "broken": [], "raw": [], "maths": 0, "untypeset": 0, "merror": 0,
                         "padding": None, "emptyCols": [], "scenes": 0, "figureText": 0,
+                        "tocCut": [],
                         "shots": [], "figures": [], "outputs": [], "weight": None,
                         "overflow": {"cut": [], "ncut": 0, "unwrapped": [], "pageWider": False,
                                      "cues": None},
@@ -464,6 +484,13 @@ def test_figures_are_legible_on_screen_and_open_full_size(reports, built_book):
     assert not no_zoom, f"figures that do not open full size: {no_zoom[:6]}"
     assert not unmeasured, f"figures without a recorded text size: {unmeasured[:6]}"
     assert not small, f"{len(small)} figures with text below {MIN_FIGURE_TEXT_PX} px: {small}"
+
+
+def test_no_figure_cuts_off_the_contents_box(reports):
+    """A figure wider than the column may use the right margin at 1280 px; the sticky
+    "Contents" box there must not show its entries cut by it (it fades out instead)."""
+    cut = {p: r["tocCut"] for p, r in reports.items() if r.get("tocCut")}
+    assert not cut, f"figures over a visible Contents box: {cut}"
 
 
 def test_nothing_is_cut_off_silently(reports):

@@ -77,6 +77,12 @@ def _axes(fig):
             if ax.get_visible() and ax.get_label() != "<colorbar>"]
 
 
+def _title(ax) -> str:
+    """An axes' title: its centre, left and right titles (``set_title(loc=...)``), joined."""
+    return " ".join(t for t in (ax.get_title(loc=loc) for loc in ("left", "center", "right"))
+                    if t.strip())
+
+
 def _axis_words(ax) -> str:
     parts = []
     for name in ("x", "y", "z"):
@@ -114,7 +120,7 @@ def describe(fig) -> dict:
     axes = _axes(fig)
     sup = getattr(fig, "_suptitle", None)
     title = plain_text(sup.get_text()) if sup is not None and sup.get_visible() else ""
-    titles = [plain_text(ax.get_title()) for ax in axes if ax.get_title()]
+    titles = [plain_text(_title(ax)) for ax in axes if _title(ax)]
     if not title and titles:
         title = titles[0] if len(titles) == 1 else "; ".join(dict.fromkeys(titles))
     if not title and axes:
@@ -124,7 +130,7 @@ def describe(fig) -> dict:
         title = f"{y} against {x}" if x and y else (y or x)
     panels = []
     for k, ax in enumerate(axes):
-        head = plain_text(ax.get_title()) or f"panel {k + 1}"
+        head = plain_text(_title(ax)) or f"panel {k + 1}"
         words = _axis_words(ax)
         panels.append(f"{head} ({words})" if words else head)
     n = len(axes)

@@ -6,6 +6,8 @@
    - A display equation a little wider than the column (up to 30 %) is scaled to fit;
      anything still wider than its box (equations, code, tables, outputs) gets a shadow
      at its right edge and a line under it saying that it scrolls sideways.
+   - Where a figure uses the right margin, the page's "Contents" box (sticky, in that
+     margin) fades out while the figure passes under it, instead of being cut by it.
    - Search results quote the maths of a page as text (K_t -> Kt, \\omega -> ω), not as
      TeX source.
    When done, <html data-lynxlab-cues="done"> (the browser tests wait for it). */
@@ -90,6 +92,38 @@
     document.documentElement.dataset.lynxlabCues = "done";
   }
 
+  // the "Contents" box of the right margin, hidden while a figure overlaps it
+  function tocBox() {
+    const toc = document.querySelector(".bd-sidebar-secondary");
+    if (!toc || !toc.getClientRects().length) return null;
+    const inner = toc.querySelector(".sidebar-secondary-items") || toc;
+    return {toc: toc, rect: inner.getBoundingClientRect()};
+  }
+  function figuresOverToc() {
+    const box = tocBox();
+    if (!box || box.rect.height < 1) return false;
+    const r = box.rect;
+    return Array.from(document.querySelectorAll(FIGURES)).some((img) => {
+      const f = img.getBoundingClientRect();
+      return f.width > 0 && f.right > r.left && f.left < r.right && f.bottom > r.top
+        && f.top < r.bottom;
+    });
+  }
+  let tocQueued = false;
+  function updateToc() {
+    tocQueued = false;
+    const box = tocBox();
+    if (!box) return;
+    // measured with the box shown: its own rectangle does not depend on the class
+    box.toc.classList.toggle("lynxlab-toc-covered", figuresOverToc());
+  }
+  function queueToc() {
+    if (tocQueued) return;
+    tocQueued = true;
+    requestAnimationFrame(updateToc);
+  }
+  window.lynxlabFiguresOverToc = figuresOverToc;
+
   let timer = null;
   function later() {
     clearTimeout(timer);
@@ -128,6 +162,10 @@
     const mj = window.MathJax && window.MathJax.startup && window.MathJax.startup.promise;
     (mj || Promise.resolve()).then(markOverflow, markOverflow);
     window.addEventListener("resize", later);
+    updateToc();
+    window.addEventListener("scroll", queueToc, {passive: true});
+    window.addEventListener("resize", queueToc);
+    document.querySelectorAll(FIGURES).forEach((img) => img.addEventListener("load", queueToc));
   }
 
   if (document.readyState === "complete") start();
