@@ -9,6 +9,7 @@ in a browser is checked in ``test_browser_book.py``.
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -137,8 +138,6 @@ def _build_tiny_book(tmp_path: Path, cells: list) -> tuple[int, str, str]:
 def test_a_label_above_a_figure_cell_gives_numref_its_number(tmp_path):
     """``(fig-b)=`` above the second figure cell: ``{numref}`fig-b``` reads "Figure 1.2",
     the number in that figure's caption (adding a figure before it renumbers both)."""
-    import re
-
     png = _tiny_png()
     rc, log, html = _build_tiny_book(tmp_path, [
         _md("# Page\n\nAs {numref}`fig-b` shows, and {numref}`fig-a`.\n\n(fig-a)="),
@@ -163,3 +162,36 @@ def test_a_label_above_a_cell_without_a_figure_fails_the_build(tmp_path):
          "outputs": []},
     ])
     assert rc != 0 and "fig-none" in log, log
+
+
+#: a figure reference as Sphinx writes it: ``{numref}`fig-x``` -> a link to the figure
+_NUMREF = re.compile(
+    r'<a class="reference internal" href="([^"#]*)#([^"]+)"><span class="std std-numref">'
+    r'([^<]*)</span></a>')
+
+
+def figure_references(html: Path) -> list[tuple[str, str, str, str | None]]:
+    """Every ``{numref}`` link of the built book: (page, target id, link text, the caption
+    number of the figure with that id on its page, or None when there is no such figure)."""
+    found, pages = [], {}
+    for page in sorted(html.joinpath("book").rglob("*.html")):
+        text = page.read_text(encoding="utf-8")
+        for href, ident, label in _NUMREF.findall(text):
+            target = (page.parent / href).resolve() if href else page
+            if target not in pages:
+                pages[target] = target.read_text(encoding="utf-8") if target.is_file() else ""
+            m = re.search(rf'<figure[^>]*\bid="{re.escape(ident)}".*?'
+                          r'<span class="caption-number">([^<]*?)\s*</span>', pages[target], re.S)
+            found.append((page.relative_to(html).as_posix(), ident, label.strip(),
+                          m.group(1).strip() if m else None))
+    return found
+
+
+@pytest.mark.book
+def test_every_figure_reference_reads_the_number_of_its_figure(built_book):
+    """The prose points at figures by number (issue 22): every ``{numref}`` link reads
+    "Figure N.M" and N.M is the number printed under the figure it links to."""
+    refs = figure_references(built_book)
+    assert len(refs) >= 10, f"only {len(refs)} figure references in the book"
+    bad = [r for r in refs if not re.fullmatch(r"Figure \d+(\.\d+)*", r[2]) or r[2] != r[3]]
+    assert not bad, f"figure references whose text is not their figure's number: {bad}"

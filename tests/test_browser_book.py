@@ -39,6 +39,11 @@ pytestmark = [pytest.mark.book, pytest.mark.browser]
 MIN_CONTRAST = 4.5
 #: figure text on screen (its most common size, tick labels and titles), CSS px
 MIN_FIGURE_TEXT_PX = 9.0
+#: the same on a 390 px phone, for a figure of many panels (laid out for the column:
+#: rows rather than a wide strip; a one-panel figure may need its full-size view there)
+MIN_PHONE_FIGURE_TEXT_PX = 6.0
+#: how many panels make a figure "many-panel" (its alt text counts them)
+MANY_PANELS = 4
 #: what a page's first view may load (HTML, scripts, styles, fonts, images, data)
 MAX_FIRST_VIEW_BYTES = 2_000_000
 #: pages also read at a phone's width (the issue's examples)
@@ -221,17 +226,28 @@ HELPERS_JS = r"""
     const toc = document.querySelector('.bd-sidebar-secondary');
     if (!toc || !toc.getClientRects().length) return [];
     const inner = toc.querySelector('.sidebar-secondary-items') || toc;
-    const r = inner.getBoundingClientRect();
-    if (r.height < 1 || !inner.textContent.trim()) return [];
-    const over = Array.from(document.querySelectorAll('main .cell_output img')).filter(i => {
-      const f = i.getBoundingClientRect();
-      return f.width > 0 && f.right > r.left && f.left < r.right && f.bottom > r.top
-        && f.top < r.bottom;
-    });
-    if (!over.length) return [];
-    await new Promise(res => setTimeout(res, 400));  // the box's fade
-    return parseFloat(getComputedStyle(toc).opacity) > 0.1
-      ? over.map(i => (i.getAttribute('src') || '').slice(-24)) : [];
+    if (!inner.textContent.trim()) return [];
+    const box = () => inner.getBoundingClientRect();
+    // the figures that reach into the margin's column: each is scrolled to where the
+    // sticky box sits, then the box must have faded out
+    const wide = Array.from(document.querySelectorAll('main .cell_output img')).filter(i => {
+      const f = i.getBoundingClientRect(), r = box();
+      return f.width > 0 && f.right > r.left && f.left < r.right;
+    }).slice(0, 3);
+    const cut = [];
+    for (const img of wide) {
+      window.scrollTo(0, window.scrollY + img.getBoundingClientRect().top - box().top - 20);
+      // a headless page draws no frames, so the browser's own scroll event may not come
+      window.dispatchEvent(new Event('scroll'));
+      await new Promise(res => setTimeout(res, 50));
+      const f = img.getBoundingClientRect(), r = box();
+      const over = f.bottom > r.top && f.top < r.bottom && r.height > 0;
+      if (over && parseFloat(getComputedStyle(toc).opacity) > 0.1) {
+        cut.push((img.getAttribute('src') || '').slice(-24));
+      }
+    }
+    window.scrollTo(0, 0);
+    return cut;
   };
   window.pageWeight = () => {
     const nav = performance.getEntriesByType('navigation')[0];
@@ -562,6 +578,25 @@ def test_pages_read_on_a_phone_in_dark_mode(phone_reports):
         assert all(f["right"] <= f["viewport"] + 1 and f["zoom"] for f in r["figures"]), p
         assert r["contrast"]["min"] is None or r["contrast"]["min"] >= MIN_CONTRAST, (
             p, r["contrast"]["worst"])
+
+
+def test_many_panel_figures_are_legible_on_a_phone(phone_reports, built_book):
+    """6.2's ten panels were a 2 x 5 strip at 1390 px (text 3.6 px on a phone); laid out a
+    row per joint its text stays >= MIN_PHONE_FIGURE_TEXT_PX at 390 px."""
+    small, many = [], 0
+    for p, r in phone_reports.items():
+        for f in r["figures"]:
+            m = re.match(r"A figure with (\d+) panels", f["alt"])
+            px = _png_font_px(built_book, p, f["src"])
+            if not m or int(m.group(1)) < MANY_PANELS or px is None or not f["natural"]:
+                continue
+            many += 1
+            on_screen = px * min(1.0, f["shown"] / f["natural"])
+            if on_screen < MIN_PHONE_FIGURE_TEXT_PX:
+                small.append(f"{p}: {f['src'][-16:]} text {on_screen:.1f} px "
+                             f"(shown {f['shown']:.0f} of {f['natural']} px)")
+    assert many >= 1, "no many-panel figure on the phone pages"
+    assert not small, f"many-panel figures with text below {MIN_PHONE_FIGURE_TEXT_PX} px: {small}"
 
 
 def test_a_figure_opens_full_size_and_closes(built_book):

@@ -109,18 +109,11 @@
         && f.top < r.bottom;
     });
   }
-  let tocQueued = false;
   function updateToc() {
-    tocQueued = false;
     const box = tocBox();
     if (!box) return;
     // measured with the box shown: its own rectangle does not depend on the class
     box.toc.classList.toggle("lynxlab-toc-covered", figuresOverToc());
-  }
-  function queueToc() {
-    if (tocQueued) return;
-    tocQueued = true;
-    requestAnimationFrame(updateToc);
   }
   window.lynxlabFiguresOverToc = figuresOverToc;
 
@@ -163,9 +156,10 @@
     (mj || Promise.resolve()).then(markOverflow, markOverflow);
     window.addEventListener("resize", later);
     updateToc();
-    window.addEventListener("scroll", queueToc, {passive: true});
-    window.addEventListener("resize", queueToc);
-    document.querySelectorAll(FIGURES).forEach((img) => img.addEventListener("load", queueToc));
+    // a few rectangles per event (no animation frame: those do not run in every browser)
+    window.addEventListener("scroll", updateToc, {passive: true});
+    window.addEventListener("resize", updateToc);
+    document.querySelectorAll(FIGURES).forEach((img) => img.addEventListener("load", updateToc));
   }
 
   if (document.readyState === "complete") start();
