@@ -39,14 +39,13 @@ pytestmark = [pytest.mark.book, pytest.mark.browser]
 MIN_CONTRAST = 4.5
 #: figure text on screen (its most common size, tick labels and titles), CSS px
 MIN_FIGURE_TEXT_PX = 9.0
+#: the same on a 390 px phone, for a figure of many panels (laid out for the column:
+#: rows rather than a wide strip; a one-panel figure may need its full-size view there)
+MIN_PHONE_FIGURE_TEXT_PX = 6.0
+#: how many panels make a figure "many-panel" (its alt text counts them)
+MANY_PANELS = 4
 #: what a page's first view may load (HTML, scripts, styles, fonts, images, data)
 MAX_FIRST_VIEW_BYTES = 2_000_000
-#: pages whose first view is known to exceed MAX_FIRST_VIEW_BYTES, with why and the budget
-#: they keep (issue 22; the lead decides whether to split them)
-HEAVY_PAGES = {
-    # a 260 KB workspace figure on the first screen
-    "book/02_kinematics_and_modelling/03_workspace_and_jacobian.html": 2_150_000,
-}
 #: pages also read at a phone's width (the issue's examples)
 PHONE_PAGES = ("book/02_kinematics_and_modelling/01_dh_and_forward_kinematics.html",
                "book/03_pid_control/06_step_response_metrics.html",
@@ -113,6 +112,7 @@ async () => {
     scenes: document.querySelectorAll('.lynxlab-meshcat').length,
     figureText: (main.textContent.match(/<Figure size [^>]*>/g) || []).length,
     figures: figuresShown(),
+    tocCut: await tocCut(),
     overflow: await overflowing(),
     outputs: Array.from(document.querySelectorAll('.cell_output pre'))
         .map(p => p.textContent).filter(t => /[A-Z][A-Za-z0-9]+\(|np\.float64/.test(t))
@@ -220,6 +220,35 @@ HELPERS_JS = r"""
     return {cut: cut.slice(0, 8), ncut: cut.length, unwrapped: wrapped.slice(0, 5),
             pageWider: page, cues: document.documentElement.dataset.lynxlabCues || null};
   };
+  // a figure over the right margin's "Contents" box while that box shows: its entries
+  // are cut off by the figure (lynxlab-book.js fades the box out instead)
+  window.tocCut = async () => {
+    const toc = document.querySelector('.bd-sidebar-secondary');
+    if (!toc || !toc.getClientRects().length) return [];
+    const inner = toc.querySelector('.sidebar-secondary-items') || toc;
+    if (!inner.textContent.trim()) return [];
+    const box = () => inner.getBoundingClientRect();
+    // the figures that reach into the margin's column: each is scrolled to where the
+    // sticky box sits, then the box must have faded out
+    const wide = Array.from(document.querySelectorAll('main .cell_output img')).filter(i => {
+      const f = i.getBoundingClientRect(), r = box();
+      return f.width > 0 && f.right > r.left && f.left < r.right;
+    }).slice(0, 3);
+    const cut = [];
+    for (const img of wide) {
+      window.scrollTo(0, window.scrollY + img.getBoundingClientRect().top - box().top - 20);
+      // a headless page draws no frames, so the browser's own scroll event may not come
+      window.dispatchEvent(new Event('scroll'));
+      await new Promise(res => setTimeout(res, 50));
+      const f = img.getBoundingClientRect(), r = box();
+      const over = f.bottom > r.top && f.top < r.bottom && r.height > 0;
+      if (over && parseFloat(getComputedStyle(toc).opacity) > 0.1) {
+        cut.push((img.getAttribute('src') || '').slice(-24));
+      }
+    }
+    window.scrollTo(0, 0);
+    return cut;
+  };
   window.pageWeight = () => {
     const nav = performance.getEntriesByType('navigation')[0];
     let bytes = nav ? (nav.decodedBodySize || nav.encodedBodySize) : 0;
@@ -290,6 +319,7 @@ def reports(built_book):
                         "failed": page.failed, "blocked": page.blocked, "images": 0,
                         "broken": [], "raw": [], "maths": 0, "untypeset": 0, "merror": 0,
                         "padding": None, "emptyCols": [], "scenes": 0, "figureText": 0,
+                        "tocCut": [],
                         "shots": [], "figures": [], "outputs": [], "weight": None,
                         "overflow": {"cut": [], "ncut": 0, "unwrapped": [], "pageWider": False,
                                      "cues": None},
@@ -472,6 +502,13 @@ def test_figures_are_legible_on_screen_and_open_full_size(reports, built_book):
     assert not small, f"{len(small)} figures with text below {MIN_FIGURE_TEXT_PX} px: {small}"
 
 
+def test_no_figure_cuts_off_the_contents_box(reports):
+    """A figure wider than the column may use the right margin at 1280 px; the sticky
+    "Contents" box there must not show its entries cut by it (it fades out instead)."""
+    cut = {p: r["tocCut"] for p, r in reports.items() if r.get("tocCut")}
+    assert not cut, f"figures over a visible Contents box: {cut}"
+
+
 def test_nothing_is_cut_off_silently(reports):
     cut = {p: r["overflow"]["cut"] for p, r in reports.items() if r["overflow"]["ncut"]}
     unwrapped = {p: r["overflow"]["unwrapped"] for p, r in reports.items()
@@ -495,7 +532,7 @@ def test_first_view_of_every_page_is_light(reports):
     heavy = {p: (round(r["weight"]["bytes"] / 1e6, 2), r["weight"]["big"])
              for p, r in reports.items()
              if r["weight"]
-             and r["weight"]["bytes"] > HEAVY_PAGES.get(p, MAX_FIRST_VIEW_BYTES)}
+             and r["weight"]["bytes"] > MAX_FIRST_VIEW_BYTES}
     measured = [r["weight"]["bytes"] for r in reports.values() if r["weight"]]
     assert measured and min(measured) > 50_000, "page weight not measured"
     assert not heavy, f"first view above {MAX_FIRST_VIEW_BYTES / 1e6} MB: {heavy}"
@@ -541,6 +578,25 @@ def test_pages_read_on_a_phone_in_dark_mode(phone_reports):
         assert all(f["right"] <= f["viewport"] + 1 and f["zoom"] for f in r["figures"]), p
         assert r["contrast"]["min"] is None or r["contrast"]["min"] >= MIN_CONTRAST, (
             p, r["contrast"]["worst"])
+
+
+def test_many_panel_figures_are_legible_on_a_phone(phone_reports, built_book):
+    """6.2's ten panels were a 2 x 5 strip at 1390 px (text 3.6 px on a phone); laid out a
+    row per joint its text stays >= MIN_PHONE_FIGURE_TEXT_PX at 390 px."""
+    small, many = [], 0
+    for p, r in phone_reports.items():
+        for f in r["figures"]:
+            m = re.match(r"A figure with (\d+) panels", f["alt"])
+            px = _png_font_px(built_book, p, f["src"])
+            if not m or int(m.group(1)) < MANY_PANELS or px is None or not f["natural"]:
+                continue
+            many += 1
+            on_screen = px * min(1.0, f["shown"] / f["natural"])
+            if on_screen < MIN_PHONE_FIGURE_TEXT_PX:
+                small.append(f"{p}: {f['src'][-16:]} text {on_screen:.1f} px "
+                             f"(shown {f['shown']:.0f} of {f['natural']} px)")
+    assert many >= 1, "no many-panel figure on the phone pages"
+    assert not small, f"many-panel figures with text below {MIN_PHONE_FIGURE_TEXT_PX} px: {small}"
 
 
 def test_a_figure_opens_full_size_and_closes(built_book):
