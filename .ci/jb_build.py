@@ -18,6 +18,8 @@ import sys
 import jupyter_book.cli.main as jb_cli
 import jupyter_book.sphinx as jb_sphinx
 import sphinx.application
+import sphinx.builders
+import sphinx.util.parallel
 
 # the explicit signal of a book build (lynxlab.viz.context.static_output): the kernels the
 # build starts inherit it and leave pictures, not widgets
@@ -58,10 +60,83 @@ if jobs > 1:
 jb_sphinx.build_sphinx = _build
 
 
+# Scheduling the parallel read. Sphinx cuts the sorted documents into a few large chunks
+# (sphinx.util.parallel.make_chunks: ~19 documents each here), one process per chunk, so
+# Chapter 7's slow notebooks all land in one chunk and the build then waits on one core
+# for minutes. Instead every notebook is a chunk of its own, the slowest first (longest
+# processing time first keeps both cores busy to the end), and the cheap Markdown pages
+# follow in Sphinx's usual chunks. A notebook's expected time is the one the last build
+# recorded (exec_times.txt, written below), else SLOW_NOTEBOOKS' (a forced build on this
+# 2-core machine), else DEFAULT_NOTEBOOK_S: it only orders the work, nothing depends on it.
+SLOW_NOTEBOOKS = {
+    "book/07_beyond_the_thesis/07_learned_rule_base": 47.1,
+    "book/07_beyond_the_thesis/03_parameter_uncertainty": 34.7,
+    "book/07_beyond_the_thesis/06_coupled_dynamics": 33.6,
+    "book/03_pid_control/03_feedforward": 21.7,
+    "book/07_beyond_the_thesis/08_inference_and_defuzzification": 21.6,
+    "book/appendix_a_derivations/01_kinematics_derivations": 17.8,
+    "book/04_fuzzy_logic_control/03_thesis_flc": 16.3,
+    "book/07_beyond_the_thesis/09_driving_the_real_arm": 14.4,
+    "book/07_beyond_the_thesis/01_smooth_trajectories": 14.1,
+    "book/02_kinematics_and_modelling/03_workspace_and_jacobian": 13.6,
+}
+DEFAULT_NOTEBOOK_S = 8.0
+_state = {}
+
+
+def _recorded_times(outdir) -> dict:
+    """docname -> seconds from the last build's exec_times.txt (empty if there is none)."""
+    from pathlib import Path
+
+    try:
+        text = (Path(outdir).parent / "exec_times.txt").read_text()
+    except OSError:
+        return {}
+    times = {}
+    for line in text.splitlines()[1:]:
+        parts = line.split()
+        if len(parts) >= 4 and parts[1] == "s":
+            try:
+                times[parts[3]] = float(parts[0])
+            except ValueError:
+                pass
+    return times
+
+
+def read_order(docnames, srcdir, recorded=None) -> tuple:
+    """``(notebooks slowest first, the other documents)`` of a parallel read."""
+    from pathlib import Path
+
+    recorded = recorded or {}
+    notebooks = [d for d in docnames if (Path(srcdir) / f"{d}.ipynb").is_file()]
+    nb = set(notebooks)
+
+    def expected(d):
+        return recorded.get(d, SLOW_NOTEBOOKS.get(d, DEFAULT_NOTEBOOK_S))
+
+    notebooks.sort(key=expected, reverse=True)
+    return notebooks, [d for d in docnames if d not in nb]
+
+
+def _balanced_chunks(docnames, nproc, maxbatch=10, _inner=sphinx.util.parallel.make_chunks):
+    srcdir = _state.get("srcdir")
+    if srcdir is None or nproc < 2:
+        return _inner(docnames, nproc, maxbatch)
+    notebooks, others = read_order(docnames, srcdir, _state.get("recorded"))
+    chunks = [[d] for d in notebooks] + (_inner(others, nproc, maxbatch) if others else [])
+    # sphinx.util.parallel.ParallelTasks starts the first nproc tasks at once, then the
+    # waiting ones last-added first (dict.popitem): hand it the rest reversed, so that the
+    # tasks start in the order above
+    return chunks[:nproc] + chunks[nproc:][::-1]
+
+
+sphinx.builders.make_chunks = _balanced_chunks
+
+
 # Where the build's time goes: after Sphinx's build, print the read phase (which executes
 # the notebooks, two at a time), the write phase, and each notebook's execution time as
 # myst-nb recorded it (slowest first); the same table goes to <outdir>/../exec_times.txt.
-def _report_times(app, t_start, t_read):
+def _report_times(app, t_start, t_read, wall_start=None):
     import time
     from pathlib import Path
 
@@ -76,14 +151,23 @@ def _report_times(app, t_start, t_read):
         except (KeyError, AttributeError):
             data = None
         if data and data.get("runtime") is not None:
-            rows.append((float(data["runtime"]), data.get("method", "?"), doc))
+            done = data.get("mtime")
+            done = None if done is None or wall_start is None else float(done) - wall_start
+            rows.append((float(data["runtime"]), data.get("method", "?"), doc, done))
     rows.sort(reverse=True)
     end = time.perf_counter()
     read = (t_read or end) - t_start
     lines = [f"build times: read (executing notebooks) {read:.1f} s, write "
              f"{end - (t_read or end):.1f} s, total {end - t_start:.1f} s; notebooks executed "
              f"{sum(r[0] for r in rows):.1f} s in all ({len(rows)} with a recorded time)"]
-    lines += [f"  {rt:7.1f} s  {method:6s} {doc}" for rt, method, doc in rows]
+    if rows and t_read and all(r[3] is not None for r in rows):
+        # the parallel read's balance: how much of its two cores the notebooks kept busy
+        busy = sum(r[0] for r in rows) / (app.parallel * read) if app.parallel > 1 else 1.0
+        lines.append(f"  (read with {app.parallel} processes: notebooks busy {100 * busy:.0f} % of "
+                     f"them; the last notebook finished {max(r[3] for r in rows):.1f} s in)")
+    lines += [f"  {rt:7.1f} s  {method:6s} {doc}" + ("" if done is None else
+                                                     f"  (finished at {done:.1f} s)")
+              for rt, method, doc, done in rows]
     text = "\n".join(lines)
     print(text, flush=True)
     try:
@@ -95,7 +179,8 @@ def _report_times(app, t_start, t_read):
 def _timed_build(self, *a, _inner=sphinx.application.Sphinx.build, **kw):
     import time
 
-    t0, marks = time.perf_counter(), {}
+    t0, wall0, marks = time.perf_counter(), time.time(), {}
+    _state.update(srcdir=self.srcdir, recorded=_recorded_times(self.outdir))
 
     def read_done(app, env):
         marks.setdefault("read", time.perf_counter())
@@ -105,7 +190,7 @@ def _timed_build(self, *a, _inner=sphinx.application.Sphinx.build, **kw):
     try:
         return _inner(self, *a, **kw)
     finally:
-        _report_times(self, t0, marks.get("read"))
+        _report_times(self, t0, marks.get("read"), wall0)
 
 
 sphinx.application.Sphinx.build = _timed_build
