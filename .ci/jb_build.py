@@ -15,11 +15,16 @@ import functools
 import os
 import sys
 
-import jupyter_book.cli.main as jb_cli
-import jupyter_book.sphinx as jb_sphinx
-import sphinx.application
-import sphinx.builders
-import sphinx.util.parallel
+# jsonschema (nbformat's validator) imports rfc3987_syntax if it is installed, which builds
+# a parser at import: 1.7 s of CPU (7 s at load 9) before the first notebook starts. It
+# serves only the "iri" string format, which no notebook schema uses: go without it.
+sys.modules.setdefault("rfc3987_syntax", None)
+
+import jupyter_book.cli.main as jb_cli  # noqa: E402
+import jupyter_book.sphinx as jb_sphinx  # noqa: E402
+import sphinx.application  # noqa: E402
+import sphinx.builders  # noqa: E402
+import sphinx.util.parallel  # noqa: E402
 
 # the explicit signal of a book build (lynxlab.viz.context.static_output): the kernels the
 # build starts inherit it and leave pictures, not widgets
