@@ -283,6 +283,40 @@ def test_seed_spread_reports_the_agreeing_cells():
         assert r.cost <= r.cost_start
 
 
+
+def test_seed_spread_runs_the_searches_side_by_side_with_the_same_results():
+    # seed_spread simulates the candidates of all its searches in one run per generation
+    # (optimise_rules(evaluate=...)); each search must come out as it does alone
+    calls = []
+
+    def counting(T):
+        calls.append(T.shape[0])
+        return rule_cost(T, motors=SMALL["motors"], target_deg=SMALL["target_deg"],
+                         t_horizon=SMALL["t_horizon"]).total
+
+    alone = [optimise_rules(seed=s, **SMALL) for s in (0, 1)]
+    hooked = optimise_rules(seed=0, **SMALL, evaluate=counting)
+    assert calls and sum(calls) == hooked.n_evaluations == alone[0].n_evaluations
+    assert dict(hooked.table) == dict(alone[0].table)
+    s = lr.seed_spread((0, 1), maxiter=2, popsize=1)
+    for r, a in zip(s.searches, (optimise_rules(seed=k, maxiter=2, popsize=1) for k in (0, 1)),
+                    strict=True):
+        assert dict(r.table) == dict(a.table) and r.n_evaluations == a.n_evaluations
+        assert r.cost == pytest.approx(a.cost, rel=1e-9, abs=0)
+        np.testing.assert_allclose(r.history, a.history, rtol=1e-9, atol=0)
+    with pytest.raises(TypeError, match="evaluate"):
+        optimise_rules(evaluate=1.0)
+
+
+def test_ablation_groups_give_each_table_its_own_breakdown():
+    # ablation simulates the variants that share a scaling together
+    rows = lr.ablation(t_horizon=0.3)
+    for fx, v, b in rows[::3]:
+        alone = lr.joint_breakdown(v.table, scaling=v.scaling, t_horizon=0.3)
+        assert b.total == pytest.approx(alone.total, rel=1e-9, abs=0), fx
+        np.testing.assert_allclose(b.no_fire, alone.no_fire, rtol=1e-12, atol=0)
+
+
 # ------------------------------------- Sec. 7.8's sampled rows: digits that survive doubling
 @settings(max_examples=200, deadline=None, derandomize=True)
 @given(st.floats(1e-3, 1e3), st.floats(-0.3, 0.3))

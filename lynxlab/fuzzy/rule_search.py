@@ -393,7 +393,8 @@ class RuleSearch:
 
 def optimise_rules(start=thesis.TABLE_C_2, *, seed: int = 0, popsize: int = 2,
                    maxiter: int = 12, motors=LYNX6_MOTORS, target_deg=thesis.DESIRED_DEG,
-                   t_horizon: float = 0.8, dt: float = 1e-3, w_os: float = 0.05) -> RuleSearch:
+                   t_horizon: float = 0.8, dt: float = 1e-3, w_os: float = 0.05,
+                   evaluate=None) -> RuleSearch:
     """Search the consequents of ``start``'s filled cells with seeded differential evolution.
 
     Parameters
@@ -409,6 +410,11 @@ def optimise_rules(start=thesis.TABLE_C_2, *, seed: int = 0, popsize: int = 2,
         Generations at most.
     motors, target_deg, t_horizon, dt, w_os : see rule_cost
         The cost, as :func:`rule_cost`.
+    evaluate : callable, optional
+        ``evaluate(tables) -> (P,) costs`` for a (P, 7, 7) array of candidate tables; it
+        must return :func:`rule_cost`'s ``total`` with the arguments above (the default).
+        :func:`lynxlab.results.learned_rules.seed_spread` passes one that simulates the
+        candidates of several searches in one run.
     """
     from scipy.optimize import differential_evolution  # heavy, used only here
 
@@ -422,10 +428,16 @@ def optimise_rules(start=thesis.TABLE_C_2, *, seed: int = 0, popsize: int = 2,
     kw = dict(motors=motors, target_deg=target_deg, t_horizon=t_horizon, dt=dt, w_os=w_os)
     n_eval, history = [0], []
 
+    if evaluate is not None and not callable(evaluate):
+        raise TypeError(f"evaluate must be None or a callable tables -> costs, got {evaluate!r}")
+    if evaluate is None:
+        def evaluate(T):
+            return rule_cost(T, **kw).total
+
     def cost(X):
         T = _decode(X, groups, base)
         n_eval[0] += T.shape[0]
-        return np.asarray(rule_cost(T, **kw).total)
+        return np.asarray(evaluate(T))
 
     x0 = np.array([base[c] for c, _ in groups], dtype=float)
     cost_start = float(cost(x0[:, None])[0])

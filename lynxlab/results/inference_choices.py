@@ -13,6 +13,7 @@ first digit agrees, both values are shown as a range.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -71,6 +72,12 @@ class InferenceStudy:
     def rows(self) -> list:
         """One row per combination: the combo, exact?, mean and worst figures over the joints,
         no-fire u, u beside it, no-fire samples."""
+        return list(self._rows)
+
+    @functools.cached_property
+    def _rows(self) -> tuple:
+        # computed once: ResolutionCheck asks for them once per printed figure (the page's
+        # tables asked ~1800 times, a quarter of the notebook's time)
         out = []
         for k, c in enumerate(self.combos):
             f = self.figures[k]
@@ -79,7 +86,7 @@ class InferenceStudy:
                         float(np.nanmean(f[:, 1])), float(np.nanmean(f[:, 2])),
                         float(self.no_fire_u[k]), float(self.beside_u[k]),
                         int(self.no_fire_samples[k])))
-        return out
+        return tuple(out)
 
     def table_6_4(self, combo=REFERENCE):
         """Our figures for one combination beside Table 6.4 (``results.case_study_table``).

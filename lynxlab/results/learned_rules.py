@@ -27,6 +27,7 @@ hold the methods; this module holds the measurements the page shows:
 from __future__ import annotations
 
 import itertools
+import threading
 from dataclasses import dataclass
 from types import MappingProxyType
 
@@ -221,15 +222,31 @@ def joint_breakdown(table, *, scaling=None, t_horizon: float = 0.8,
         The cost's horizon (s), sample time (s) and overshoot weight (s^2), as
         :func:`~lynxlab.fuzzy.rule_search.rule_cost`.
     """
-    c = rule_cost(table, t_horizon=t_horizon, dt=dt, w_os=w_os, scaling=scaling)
-    if c.diverged[0]:
+    (b,) = _breakdowns(_tables(table, len(TERMS7)), scaling, t_horizon, dt, w_os)
+    if b is None:
         raise ValueError("table: a joint ran away within the horizon; no breakdown")
-    res, _ = _batch_run(table, LYNX6_MOTORS, thesis.DESIRED_DEG, np.zeros(len(LYNX6_MOTORS)),
+    return b
+
+
+def _breakdowns(A, scaling, t_horizon, dt, w_os) -> list:
+    """:func:`joint_breakdown` of each table of ``A`` (P, 7, 7), all with one ``scaling``,
+    in two simulations: a list of JointBreakdown, None where a joint ran away."""
+    c = rule_cost(A, t_horizon=t_horizon, dt=dt, w_os=w_os, scaling=scaling)
+    ok = np.flatnonzero(~np.asarray(c.diverged, bool))
+    out = [None] * A.shape[0]
+    if ok.size == 0:
+        return out
+    # the no-fire coverage, from one run of the tables that did not run away
+    res, _ = _batch_run(A[ok], LYNX6_MOTORS, thesis.DESIRED_DEG, np.zeros(len(LYNX6_MOTORS)),
                         t_horizon, dt, scaling)
-    J = c.itae[0] + w_os * c.overshoot[0]
-    return JointBreakdown(readonly(J), float(c.total[0]),
-                          readonly(1.0 - np.nanmean(res.extra["fired"], axis=0)),
-                          readonly(c.overshoot[0]))
+    nj = len(LYNX6_MOTORS)
+    fired = res.extra["fired"]
+    for n, k in enumerate(ok):
+        J = c.itae[k] + w_os * c.overshoot[k]
+        out[k] = JointBreakdown(readonly(J), float(c.total[k]),
+                                readonly(1.0 - np.nanmean(fired[:, n * nj:(n + 1) * nj], axis=0)),
+                                readonly(c.overshoot[k]))
+    return out
 
 
 @dataclass(frozen=True)
@@ -362,17 +379,18 @@ def ablation(*, t_horizon: float = 0.8, dt: float = 1e-3, w_os: float = 0.05) ->
     t_horizon, dt, w_os : float
         The cost of :func:`~lynxlab.fuzzy.rule_search.rule_cost`.
     """
-    rows = []
-    for k in range(len(FIXES) + 1):
-        for fx in itertools.combinations(FIXES, k):
-            v = wang_mendel_variant(fx, dt=dt)
-            try:
-                b = joint_breakdown(v.table, scaling=v.scaling, t_horizon=t_horizon, dt=dt,
-                                    w_os=w_os)
-            except ValueError:
-                b = None
-            rows.append((fx, v, b))
-    return rows
+    variants = [wang_mendel_variant(fx, dt=dt) for k in range(len(FIXES) + 1)
+                for fx in itertools.combinations(FIXES, k)]
+    # the variants with the same scaling (with or without the per-joint fix) are simulated
+    # together: four tables in one run cost little more than one
+    breakdown = {}
+    for per_joint_scaling in (False, True):
+        group = [v for v in variants if (FIXES[0] in v.fixes) == per_joint_scaling]
+        if group:
+            A = np.concatenate([_tables(v.table, len(TERMS7)) for v in group])
+            bs = _breakdowns(A, group[0].scaling, t_horizon, dt, w_os)
+            breakdown.update(zip((v.fixes for v in group), bs, strict=True))
+    return [(v.fixes, v, breakdown[v.fixes]) for v in variants]
 
 
 @dataclass(frozen=True)
@@ -421,13 +439,89 @@ def seed_spread(seeds=(0, 1, 2, 3, 4), *, maxiter: int = 12, popsize: int = 2) -
     seeds = tuple(positive_int("seeds", s, minimum=0) for s in seeds)
     if len(seeds) < 2:
         raise ValueError("seeds must hold at least two seeds to show a spread")
-    runs = tuple(optimise_rules(seed=s, maxiter=maxiter, popsize=popsize) for s in seeds)
+    runs = _side_by_side([dict(seed=s, maxiter=maxiter, popsize=popsize) for s in seeds])
     T = np.stack([table_array(r.table) for r in runs])
     filled = T[0] >= 0
     agree = filled & (T == T[0]).all(0)
     T.flags.writeable = False
     agree.flags.writeable = False
     return SeedSpread(seeds, readonly([r.cost for r in runs]), T, agree, int(filled.sum()), runs)
+
+
+class _Batch:
+    """The cost evaluations of several searches, simulated together (:func:`_side_by_side`).
+
+    Each search (a thread) hands its candidate tables to :meth:`evaluate` and waits; when
+    every search still running has handed in its tables, one :func:`rule_cost` run
+    simulates them all and each search gets its own costs back. Every table is a column
+    of its own in that run, so its cost is the one a search alone would have got.
+    """
+
+    def __init__(self, n: int):
+        self._cond = threading.Condition()
+        self._running = n
+        self._waiting = {}
+        self._costs = {}
+
+    def evaluate(self, key, tables):
+        with self._cond:
+            self._waiting[key] = tables
+            self._run_if_all_in()
+            while key not in self._costs:
+                self._cond.wait()
+            costs = self._costs.pop(key)
+        if isinstance(costs, BaseException):
+            raise costs
+        return costs
+
+    def finished(self) -> None:
+        with self._cond:
+            self._running -= 1
+            self._run_if_all_in()
+
+    def _run_if_all_in(self) -> None:
+        if not self._waiting or len(self._waiting) < self._running:
+            return
+        keys = sorted(self._waiting)
+        tables = [self._waiting.pop(k) for k in keys]
+        try:
+            total = rule_cost(np.concatenate(tables)).total
+            ends = np.cumsum([t.shape[0] for t in tables])
+            self._costs.update(zip(keys, np.split(np.asarray(total), ends[:-1]), strict=True))
+        except BaseException as exc:  # every waiting search raises it
+            self._costs.update(dict.fromkeys(keys, exc))
+        self._cond.notify_all()
+
+
+def _side_by_side(calls) -> tuple:
+    """``optimise_rules(**kw)`` for each ``kw`` of ``calls``, the searches run side by side.
+
+    The same results as one search after another (each its own seeded DE; the costs are
+    equal, see :class:`_Batch`), in about a third of the time for five searches: a
+    simulation's cost is mostly per sample, little per column (one search's population,
+    36 tables, costs 0.62 s; five searches' 180 tables 1.13 s).
+    """
+    batch = _Batch(len(calls))
+    out = [None] * len(calls)
+
+    def search(k, kw):
+        try:
+            out[k] = optimise_rules(**kw, evaluate=lambda T: batch.evaluate(k, T))
+        except BaseException as exc:  # raised again below, in the caller's thread
+            out[k] = exc
+        finally:
+            batch.finished()
+
+    threads = [threading.Thread(target=search, args=(k, kw), daemon=True)
+               for k, kw in enumerate(calls)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for r in out:
+        if isinstance(r, BaseException):
+            raise r
+    return tuple(out)
 
 
 @dataclass(frozen=True)
