@@ -67,18 +67,42 @@ def _fingerprint() -> str:
     return h.hexdigest()
 
 
+#: the oldest pip ensure_env installs with (PEP 660 editable installs, --no-compile)
+MIN_PIP = (22, 0)
+
+
+def _pip_version() -> tuple:
+    """The version of the pip in .venv, as a tuple of ints ((0,) if it cannot be read)."""
+    found = []
+    for info in [*VENV.glob("lib*/python*/site-packages/pip-*.dist-info"),
+                 *VENV.glob("Lib/site-packages/pip-*.dist-info")]:  # (Windows layout)
+        try:
+            found.append(tuple(int(p) for p in info.name[4:-10].split(".")[:2]))
+        except ValueError:
+            continue
+    return max(found, default=(0,))
+
+
 def ensure_env() -> dict:
     """Create or refresh .venv from environment.txt; return the environment to run in."""
     if not PY.exists():
         print(f"creating virtual environment in {VENV}", flush=True)
         venv.EnvBuilder(with_pip=True, clear=True).create(VENV)
     if not STAMP.exists() or STAMP.read_text() != _fingerprint():
-        _run(PY, "-m", "pip", "install", "--quiet", "--upgrade", "pip")
+        # The pip that venv bundles (Python 3.11.7: pip 23.2.1) installs everything here
+        # (wheels, PEP 660 editable installs): upgrading it first cost 16 s (at load 12)
+        # of every fresh environment and a look-up in the package index. Only a pip
+        # older than MIN_PIP is upgraded.
+        if _pip_version() < MIN_PIP:
+            _run(PY, "-m", "pip", "install", "--quiet", "--upgrade", "pip")
         # --no-compile: byte-compiling all 750 MB of site-packages costs ~40 s of CPU per
         # fresh environment; instead each module is compiled once, on its first import,
         # into the venv (the environment below lets Python write those .pyc files)
-        _run(PY, "-m", "pip", "install", "--quiet", "--no-compile", "-r", "environment.txt")
-        _run(PY, "-m", "pip", "install", "--quiet", "--no-deps", "-e", ".")
+        # (--disable-pip-version-check: no look-up of pip's newest version at each call)
+        _run(PY, "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
+             "--no-compile", "-r", "environment.txt")
+        _run(PY, "-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--no-deps",
+             "-e", ".")
         # The notebooks name the kernel "python3": make that this environment's Python,
         # whatever kernels the machine or the user already has.
         _run(PY, *_kernel_install_args())

@@ -24,3 +24,34 @@ def test_a_missed_goal_makes_bench_fail(capsys):
     out = capsys.readouterr().out
     assert "1 of 3 goals NOT met" in out and "slow thing" in out
     assert tasks.bench_summary([]) == 1  # nothing measured is no pass
+
+
+def test_a_fresh_environment_upgrades_pip_only_when_it_is_old(tmp_path, monkeypatch):
+    # the self-upgrade of pip cost 16 s of every fresh environment (issue 23): the bundled
+    # pip is used as it is unless it is older than tasks.MIN_PIP
+    t = tasks  # (monkeypatch puts its paths back)
+    venv_dir = tmp_path / ".venv"
+    site = venv_dir / "lib" / "python3.11" / "site-packages"
+    site.mkdir(parents=True)
+    (venv_dir / "bin").mkdir()
+    (venv_dir / "bin" / "python").write_text("")
+    monkeypatch.setattr(t, "VENV", venv_dir)
+    monkeypatch.setattr(t, "PY", venv_dir / "bin" / "python")
+    monkeypatch.setattr(t, "STAMP", venv_dir / ".stamp")
+    calls = []
+    monkeypatch.setattr(t, "_run", lambda *cmd, **kw: calls.append([str(c) for c in cmd]))
+
+    def upgrades(pip_dist):
+        for old in site.glob("pip-*"):
+            old.rmdir()
+        (site / pip_dist).mkdir()
+        calls.clear()
+        t.STAMP.unlink(missing_ok=True)
+        t.ensure_env()
+        assert any("environment.txt" in c for c in calls)  # the install itself runs
+        return any("--upgrade" in c and "pip" in c for c in calls)
+
+    assert t._pip_version() == (0,)
+    assert not upgrades("pip-23.2.1.dist-info")
+    assert t._pip_version() == (23, 2)
+    assert upgrades("pip-21.3.1.dist-info")
