@@ -70,7 +70,7 @@ jb_sphinx.build_sphinx = _build
 # Chapter 7's slow notebooks all land in one chunk and the build then waits on one core
 # for minutes. Instead every notebook is a chunk of its own, the slowest first (longest
 # processing time first keeps both cores busy to the end), and the cheap Markdown pages
-# follow in Sphinx's usual chunks. A notebook's expected time is the one the last build
+# follow in chunks of four. A notebook's expected time is the one the last build
 # recorded (exec_times.txt, written below), else SLOW_NOTEBOOKS' (a forced build on this
 # 2-core machine), else DEFAULT_NOTEBOOK_S: it only orders the work, nothing depends on it.
 SLOW_NOTEBOOKS = {
@@ -86,6 +86,7 @@ SLOW_NOTEBOOKS = {
     "book/02_kinematics_and_modelling/03_workspace_and_jacobian": 13.6,
 }
 DEFAULT_NOTEBOOK_S = 8.0
+OTHERS_PER_CHUNK = 4
 _state = {}
 
 
@@ -128,7 +129,10 @@ def _balanced_chunks(docnames, nproc, maxbatch=10, _inner=sphinx.util.parallel.m
     if srcdir is None or nproc < 2:
         return _inner(docnames, nproc, maxbatch)
     notebooks, others = read_order(docnames, srcdir, _state.get("recorded"))
-    chunks = [[d] for d in notebooks] + (_inner(others, nproc, maxbatch) if others else [])
+    # the Markdown pages (the API pages run autodoc) come last, in small chunks, so the
+    # last chunk to finish is a short one
+    chunks = [[d] for d in notebooks] + [others[i:i + OTHERS_PER_CHUNK]
+                                         for i in range(0, len(others), OTHERS_PER_CHUNK)]
     # sphinx.util.parallel.ParallelTasks starts the first nproc tasks at once, then the
     # waiting ones last-added first (dict.popitem): hand it the rest reversed, so that the
     # tasks start in the order above
