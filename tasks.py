@@ -67,8 +67,8 @@ def _fingerprint() -> str:
     return h.hexdigest()
 
 
-#: the oldest pip ensure_env installs with (PEP 660 editable installs, --no-compile)
-MIN_PIP = (22, 0)
+#: ensure_env upgrades an older pip first (see there): the oldest pip measured fast
+MIN_PIP = (26, 0)
 
 
 def _pip_version() -> tuple:
@@ -89,10 +89,9 @@ def ensure_env() -> dict:
         print(f"creating virtual environment in {VENV}", flush=True)
         venv.EnvBuilder(with_pip=True, clear=True).create(VENV)
     if not STAMP.exists() or STAMP.read_text() != _fingerprint():
-        # The pip that venv bundles (Python 3.11.7: pip 23.2.1) installs everything here
-        # (wheels, PEP 660 editable installs): upgrading it first cost 16 s (at load 12)
-        # of every fresh environment and a look-up in the package index. Only a pip
-        # older than MIN_PIP is upgraded.
+        # A recent pip installs environment.txt twice as fast: into a fresh venv (load
+        # 14.6) pip 23.2.1, which venv bundles with Python 3.11.7, took 185 s, pip 26.3.1
+        # 94 s, and the upgrade 9 s. A pip that is already that recent is kept as it is.
         if _pip_version() < MIN_PIP:
             _run(PY, "-m", "pip", "install", "--quiet", "--upgrade", "pip")
         # --no-compile: byte-compiling all 750 MB of site-packages costs ~40 s of CPU per

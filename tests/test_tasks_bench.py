@@ -27,8 +27,8 @@ def test_a_missed_goal_makes_bench_fail(capsys):
 
 
 def test_a_fresh_environment_upgrades_pip_only_when_it_is_old(tmp_path, monkeypatch):
-    # the self-upgrade of pip cost 16 s of every fresh environment (issue 23): the bundled
-    # pip is used as it is unless it is older than tasks.MIN_PIP
+    # pip 26 installs environment.txt in half the time of the pip venv bundles (issue 23):
+    # an older pip is upgraded first, a recent one is not (the upgrade costs ~9 s)
     t = tasks  # (monkeypatch puts its paths back)
     venv_dir = tmp_path / ".venv"
     site = venv_dir / "lib" / "python3.11" / "site-packages"
@@ -52,6 +52,6 @@ def test_a_fresh_environment_upgrades_pip_only_when_it_is_old(tmp_path, monkeypa
         return any("--upgrade" in c and "pip" in c for c in calls)
 
     assert t._pip_version() == (0,)
-    assert not upgrades("pip-23.2.1.dist-info")
-    assert t._pip_version() == (23, 2)
-    assert upgrades("pip-21.3.1.dist-info")
+    assert not upgrades("pip-26.3.1.dist-info")
+    assert t._pip_version() == (26, 3)
+    assert upgrades("pip-23.2.1.dist-info")
