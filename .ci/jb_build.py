@@ -22,6 +22,7 @@ sys.modules.setdefault("rfc3987_syntax", None)
 
 import jupyter_book.cli.main as jb_cli  # noqa: E402
 import jupyter_book.sphinx as jb_sphinx  # noqa: E402
+import read_schedule  # noqa: E402  (beside this script)
 import sphinx.application  # noqa: E402
 import sphinx.builders  # noqa: E402
 import sphinx.util.parallel  # noqa: E402
@@ -65,78 +66,15 @@ if jobs > 1:
 jb_sphinx.build_sphinx = _build
 
 
-# Scheduling the parallel read. Sphinx cuts the sorted documents into a few large chunks
-# (sphinx.util.parallel.make_chunks: ~19 documents each here), one process per chunk, so
-# Chapter 7's slow notebooks all land in one chunk and the build then waits on one core
-# for minutes. Instead every notebook is a chunk of its own, the slowest first (longest
-# processing time first keeps both cores busy to the end), and the cheap Markdown pages
-# follow in chunks of four. A notebook's expected time is the one the last build
-# recorded (exec_times.txt, written below), else SLOW_NOTEBOOKS' (a forced build on this
-# 2-core machine), else DEFAULT_NOTEBOOK_S: it only orders the work, nothing depends on it.
-SLOW_NOTEBOOKS = {
-    "book/07_beyond_the_thesis/07_learned_rule_base": 47.1,
-    "book/07_beyond_the_thesis/03_parameter_uncertainty": 34.7,
-    "book/07_beyond_the_thesis/06_coupled_dynamics": 33.6,
-    "book/03_pid_control/03_feedforward": 21.7,
-    "book/07_beyond_the_thesis/08_inference_and_defuzzification": 21.6,
-    "book/appendix_a_derivations/01_kinematics_derivations": 17.8,
-    "book/04_fuzzy_logic_control/03_thesis_flc": 16.3,
-    "book/07_beyond_the_thesis/09_driving_the_real_arm": 14.4,
-    "book/07_beyond_the_thesis/01_smooth_trajectories": 14.1,
-    "book/02_kinematics_and_modelling/03_workspace_and_jacobian": 13.6,
-}
-DEFAULT_NOTEBOOK_S = 8.0
-OTHERS_PER_CHUNK = 4
+# Scheduling the parallel read: one notebook per chunk, the slowest first (read_schedule.py)
 _state = {}
-
-
-def _recorded_times(outdir) -> dict:
-    """docname -> seconds from the last build's exec_times.txt (empty if there is none)."""
-    from pathlib import Path
-
-    try:
-        text = (Path(outdir).parent / "exec_times.txt").read_text()
-    except OSError:
-        return {}
-    times = {}
-    for line in text.splitlines()[1:]:
-        parts = line.split()
-        if len(parts) >= 4 and parts[1] == "s":
-            try:
-                times[parts[3]] = float(parts[0])
-            except ValueError:
-                pass
-    return times
-
-
-def read_order(docnames, srcdir, recorded=None) -> tuple:
-    """``(notebooks slowest first, the other documents)`` of a parallel read."""
-    from pathlib import Path
-
-    recorded = recorded or {}
-    notebooks = [d for d in docnames if (Path(srcdir) / f"{d}.ipynb").is_file()]
-    nb = set(notebooks)
-
-    def expected(d):
-        return recorded.get(d, SLOW_NOTEBOOKS.get(d, DEFAULT_NOTEBOOK_S))
-
-    notebooks.sort(key=expected, reverse=True)
-    return notebooks, [d for d in docnames if d not in nb]
 
 
 def _balanced_chunks(docnames, nproc, maxbatch=10, _inner=sphinx.util.parallel.make_chunks):
     srcdir = _state.get("srcdir")
     if srcdir is None or nproc < 2:
         return _inner(docnames, nproc, maxbatch)
-    notebooks, others = read_order(docnames, srcdir, _state.get("recorded"))
-    # the Markdown pages (the API pages run autodoc) come last, in small chunks, so the
-    # last chunk to finish is a short one
-    chunks = [[d] for d in notebooks] + [others[i:i + OTHERS_PER_CHUNK]
-                                         for i in range(0, len(others), OTHERS_PER_CHUNK)]
-    # sphinx.util.parallel.ParallelTasks starts the first nproc tasks at once, then the
-    # waiting ones last-added first (dict.popitem): hand it the rest reversed, so that the
-    # tasks start in the order above
-    return chunks[:nproc] + chunks[nproc:][::-1]
+    return read_schedule.chunks(docnames, srcdir, _state.get("recorded"), nproc)
 
 
 sphinx.builders.make_chunks = _balanced_chunks
@@ -189,7 +127,7 @@ def _timed_build(self, *a, _inner=sphinx.application.Sphinx.build, **kw):
     import time
 
     t0, wall0, marks = time.perf_counter(), time.time(), {}
-    _state.update(srcdir=self.srcdir, recorded=_recorded_times(self.outdir))
+    _state.update(srcdir=self.srcdir, recorded=read_schedule.recorded_times(self.outdir))
 
     def read_done(app, env):
         marks.setdefault("read", time.perf_counter())
