@@ -16,13 +16,15 @@ from __future__ import annotations
 from pathlib import Path
 
 SLOW_NOTEBOOKS = {
-    "book/07_beyond_the_thesis/07_learned_rule_base": 47.1,
+    # the forced CI build of the last landing (load ~5), 7.7 and 7.8 scaled by this round's
+    # cuts of their CPU (learned rules 50.6 -> 30.3 s, inference 26.0 -> 19.4 s)
     "book/07_beyond_the_thesis/03_parameter_uncertainty": 34.7,
     "book/07_beyond_the_thesis/06_coupled_dynamics": 33.6,
+    "book/07_beyond_the_thesis/07_learned_rule_base": 28.2,
     "book/03_pid_control/03_feedforward": 21.7,
-    "book/07_beyond_the_thesis/08_inference_and_defuzzification": 21.6,
     "book/appendix_a_derivations/01_kinematics_derivations": 17.8,
     "book/04_fuzzy_logic_control/03_thesis_flc": 16.3,
+    "book/07_beyond_the_thesis/08_inference_and_defuzzification": 16.1,
     "book/07_beyond_the_thesis/09_driving_the_real_arm": 14.4,
     "book/07_beyond_the_thesis/01_smooth_trajectories": 14.1,
     "book/02_kinematics_and_modelling/03_workspace_and_jacobian": 13.6,
