@@ -15,9 +15,17 @@ import functools
 import os
 import sys
 
-import jupyter_book.cli.main as jb_cli
-import jupyter_book.sphinx as jb_sphinx
-import sphinx.application
+# jsonschema (nbformat's validator) imports rfc3987_syntax if it is installed, which builds
+# a parser at import: 1.7 s of CPU (7 s at load 9) before the first notebook starts. It
+# serves only the "iri" string format, which no notebook schema uses: go without it.
+sys.modules.setdefault("rfc3987_syntax", None)
+
+import jupyter_book.cli.main as jb_cli  # noqa: E402
+import jupyter_book.sphinx as jb_sphinx  # noqa: E402
+import read_schedule  # noqa: E402  (beside this script)
+import sphinx.application  # noqa: E402
+import sphinx.builders  # noqa: E402
+import sphinx.util.parallel  # noqa: E402
 
 # the explicit signal of a book build (lynxlab.viz.context.static_output): the kernels the
 # build starts inherit it and leave pictures, not widgets
@@ -58,10 +66,24 @@ if jobs > 1:
 jb_sphinx.build_sphinx = _build
 
 
+# Scheduling the parallel read: one notebook per chunk, the slowest first (read_schedule.py)
+_state = {}
+
+
+def _balanced_chunks(docnames, nproc, maxbatch=10, _inner=sphinx.util.parallel.make_chunks):
+    srcdir = _state.get("srcdir")
+    if srcdir is None or nproc < 2:
+        return _inner(docnames, nproc, maxbatch)
+    return read_schedule.chunks(docnames, srcdir, _state.get("recorded"), nproc)
+
+
+sphinx.builders.make_chunks = _balanced_chunks
+
+
 # Where the build's time goes: after Sphinx's build, print the read phase (which executes
 # the notebooks, two at a time), the write phase, and each notebook's execution time as
 # myst-nb recorded it (slowest first); the same table goes to <outdir>/../exec_times.txt.
-def _report_times(app, t_start, t_read):
+def _report_times(app, t_start, t_read, wall_start=None):
     import time
     from pathlib import Path
 
@@ -76,14 +98,23 @@ def _report_times(app, t_start, t_read):
         except (KeyError, AttributeError):
             data = None
         if data and data.get("runtime") is not None:
-            rows.append((float(data["runtime"]), data.get("method", "?"), doc))
+            done = data.get("mtime")
+            done = None if done is None or wall_start is None else float(done) - wall_start
+            rows.append((float(data["runtime"]), data.get("method", "?"), doc, done))
     rows.sort(reverse=True)
     end = time.perf_counter()
     read = (t_read or end) - t_start
     lines = [f"build times: read (executing notebooks) {read:.1f} s, write "
              f"{end - (t_read or end):.1f} s, total {end - t_start:.1f} s; notebooks executed "
              f"{sum(r[0] for r in rows):.1f} s in all ({len(rows)} with a recorded time)"]
-    lines += [f"  {rt:7.1f} s  {method:6s} {doc}" for rt, method, doc in rows]
+    if rows and t_read and all(r[3] is not None for r in rows):
+        # the parallel read's balance: how much of its two cores the notebooks kept busy
+        busy = sum(r[0] for r in rows) / (app.parallel * read) if app.parallel > 1 else 1.0
+        lines.append(f"  (read with {app.parallel} processes: notebooks busy {100 * busy:.0f} % of "
+                     f"them; the last notebook finished {max(r[3] for r in rows):.1f} s in)")
+    lines += [f"  {rt:7.1f} s  {method:6s} {doc}" + ("" if done is None else
+                                                     f"  (finished at {done:.1f} s)")
+              for rt, method, doc, done in rows]
     text = "\n".join(lines)
     print(text, flush=True)
     try:
@@ -95,7 +126,8 @@ def _report_times(app, t_start, t_read):
 def _timed_build(self, *a, _inner=sphinx.application.Sphinx.build, **kw):
     import time
 
-    t0, marks = time.perf_counter(), {}
+    t0, wall0, marks = time.perf_counter(), time.time(), {}
+    _state.update(srcdir=self.srcdir, recorded=read_schedule.recorded_times(self.outdir))
 
     def read_done(app, env):
         marks.setdefault("read", time.perf_counter())
@@ -105,7 +137,7 @@ def _timed_build(self, *a, _inner=sphinx.application.Sphinx.build, **kw):
     try:
         return _inner(self, *a, **kw)
     finally:
-        _report_times(self, t0, marks.get("read"))
+        _report_times(self, t0, marks.get("read"), wall0)
 
 
 sphinx.application.Sphinx.build = _timed_build
