@@ -248,11 +248,11 @@ class LoadDeviation:
 
 
 def load_deviation_deg(make_controller, loads, *, motors=LYNX6_MOTORS, feedforward=None,
-                       **kwargs):
+                       unloaded=None, **kwargs):
     """Deviation caused by ``loads``: ``max |theta_loaded - theta_unloaded|`` per joint, degrees.
 
     ``make_controller()`` builds a fresh controller (called twice: with and
-    without the loads); ``feedforward`` is used in the loaded run only (it sees
+    without the loads, or once when ``unloaded`` is given); ``feedforward`` is used in the loaded run only (it sees
     no load in the other).  The deviation is measured from the first load time
     on, against the same move without loads, so the step's own transient and
     its slow tail are not counted.  Other keyword arguments go to
@@ -268,6 +268,10 @@ def load_deviation_deg(make_controller, loads, *, motors=LYNX6_MOTORS, feedforwa
         One per joint.
     feedforward : object, optional
         A feedforward used in the loaded run only.
+    unloaded : RunResult, optional
+        The same move without loads, from an earlier call (its ``.unloaded``), so that
+        comparing several feedforwards runs the unloaded move once. It must have the
+        loaded run's time grid.
     **kwargs
         Passed to :func:`run_ijc` (``target_deg``, ``t_end``, ``dt``, ``u_limit``).
 
@@ -280,9 +284,9 @@ def load_deviation_deg(make_controller, loads, *, motors=LYNX6_MOTORS, feedforwa
     Raises
     ------
     TypeError
-        If ``make_controller`` is not callable.
+        If ``make_controller`` is not callable, or ``unloaded`` is not a RunResult.
     ValueError
-        If ``loads`` is empty or a run diverges.
+        If ``loads`` is empty, a run diverges, or ``unloaded`` has another time grid.
     """
 
     if not callable(make_controller):
@@ -290,8 +294,15 @@ def load_deviation_deg(make_controller, loads, *, motors=LYNX6_MOTORS, feedforwa
     loads = check_loads(loads)
     if not loads:
         raise ValueError("loads must hold at least one LoadStep")
+    if unloaded is not None and not isinstance(unloaded, RunResult):
+        raise TypeError(f"unloaded must be a RunResult (a LoadDeviation's .unloaded), "
+                        f"got {type(unloaded).__name__}")
     loaded = run_ijc(make_controller(), motors, loads=loads, feedforward=feedforward, **kwargs)
-    base = run_ijc(make_controller(), motors, **kwargs)
+    base = run_ijc(make_controller(), motors, **kwargs) if unloaded is None else unloaded
+    if base.t.shape != loaded.t.shape or not np.array_equal(base.t, loaded.t):
+        raise ValueError("unloaded must be the same move on the loaded run's time grid "
+                         f"({loaded.t.size} samples to {loaded.t[-1]:g} s), got "
+                         f"{base.t.size} samples to {base.t[-1]:g} s")
     if not (loaded.completed and base.completed):
         raise ValueError(f"a run diverged: {loaded.reason or base.reason}")
     k = loaded.t >= min(ld.time for ld in loads)

@@ -92,3 +92,27 @@ def test_thesis_pid_gains_cannot_be_changed_through_a_result():
     with pytest.raises(dataclasses.FrozenInstanceError):
         g.designs[0].stages[0].step.overshoot_pct = 0.0
     assert course_pid_gains().Kp[0] == g.Kp[0] and g.Kp[0] > 0
+
+
+def test_a_reused_unloaded_move_gives_the_same_deviation_and_must_match_the_grid():
+    from lynxlab.feedforward import LoadFeedforward
+    from lynxlab.ijc import load_deviation_deg
+    from lynxlab.pid import PID
+
+    motor = THESIS_MOTOR
+    kw = dict(motors=(motor,), target_deg=(30.0,), t_end=0.3)
+    loads = [LoadStep(0.15, -0.01)]
+
+    def make():
+        return PID(20.0, 5.0, 0.5)
+
+    plain = load_deviation_deg(make, loads, **kw)
+    fresh = load_deviation_deg(make, loads, feedforward=LoadFeedforward(motor), **kw)
+    reused = load_deviation_deg(make, loads, feedforward=LoadFeedforward(motor),
+                                unloaded=plain.unloaded, **kw)
+    np.testing.assert_array_equal(reused.deg, fresh.deg)
+    assert reused.unloaded is plain.unloaded
+    with pytest.raises(ValueError, match="time grid"):
+        load_deviation_deg(make, loads, unloaded=plain.unloaded, **dict(kw, t_end=0.2))
+    with pytest.raises(TypeError, match="unloaded must be a RunResult"):
+        load_deviation_deg(make, loads, unloaded=plain.unloaded.theta, **kw)
