@@ -114,6 +114,31 @@ def _stack(motor_sets):
     return motor_sets
 
 
+def _failing_columns(res, k, n):
+    """The columns of a batch of ``k`` trials (``n`` columns each) that fail the rule.
+
+    A trial is stable when none of its columns fails, and a failing column gets NaN
+    figures (as :meth:`lynxlab.engine.RunResult.metrics` of the trial run alone). The rule
+    judges each column on its own once the judged segment (after the last change of the
+    reference or the load) is fixed, so when every trial has the same reference and load
+    one verdict over all columns names them
+    (:attr:`~lynxlab.engine.stability.StabilityVerdict.joints`) in one pass over the record;
+    otherwise (or when the record itself is unbounded) it is one verdict per trial.
+    """
+    T = res.t.size
+    r3, d3 = res.r.reshape(T, k, n), res.d.reshape(T, k, n)
+    if (r3 == r3[:, :1]).all() and (d3 == d3[:, :1]).all():
+        v = run_verdict(res.t, res.r, res.theta, d=res.d)
+        if v.part != "bounded":
+            return np.array(v.joints, dtype=int)
+    bad = []
+    for m in range(k):
+        cols = slice(m * n, (m + 1) * n)
+        v = run_verdict(res.t, res.r[:, cols], res.theta[:, cols], d=res.d[:, cols])
+        bad += [m * n + j for j in v.joints] if not v.stable else []
+    return np.array(bad, dtype=int)
+
+
 def monte_carlo(make_controller, motor_sets, *, t_end: float = 3.0, dt: float = 1e-3,
                 target_deg=None, batch: int | None = 200) -> MonteCarloResult:
     """Run the Chapter 6 move once per motor set with a freshly made controller.
@@ -166,10 +191,11 @@ def monte_carlo(make_controller, motor_sets, *, t_end: float = 3.0, dt: float = 
                 f = step_figures(res.t, res.theta, res.r[-1], res.theta[0])
                 for k, a in enumerate((f.overshoot_pct, f.rise_time, f.sse)):
                     figs[k, todo] = a.reshape(len(todo), n)
-                for m, i in enumerate(todo if not res.stable else ()):
-                    cols = slice(m * n, (m + 1) * n)
-                    stable[i] = run_verdict(res.t, res.r[:, cols], res.theta[:, cols],
-                                            d=res.d[:, cols]).stable
+                if not res.stable:
+                    bad = _failing_columns(res, len(todo), n)
+                    rows = np.asarray(todo)[bad // n]
+                    stable[rows] = False
+                    figs[:, rows, bad % n] = np.nan
                 break
             # the trials whose angles left the bound run alone; the rest again
             th = res.theta[-1].reshape(len(todo), n)

@@ -102,6 +102,18 @@ def test_monte_carlo_batched_equals_one_run_per_trial():
     np.testing.assert_array_equal(a.stable, b.stable)
 
 
+def test_monte_carlo_judges_each_trial_of_a_mixed_batch_as_alone():
+    # one verdict over the batch's columns names the failing trials (robustness._trial_
+    # verdicts): a batch with stable and unstable FLC trials gives each trial's own verdict
+    sets = robustness.perturbed_motors(spread=0.5, n_samples=6, seed=11)
+    a = robustness.monte_carlo(thesis_flc, sets, t_end=1.0, batch=3)
+    b = robustness.monte_carlo(thesis_flc, sets, t_end=1.0, batch=None)
+    assert b.stable.any() and not b.stable.all()  # the case is mixed
+    np.testing.assert_array_equal(a.stable, b.stable)
+    for name in ("overshoot_pct", "rise_time", "sse"):  # FLC columns: rounding of dE
+        np.testing.assert_allclose(getattr(a, name), getattr(b, name), rtol=1e-6, atol=1e-6)
+
+
 def test_a_diverging_trial_does_not_stop_the_others():
     sets = robustness.perturbed_motors(spread=0.0, n_samples=3)
     weak = dataclasses.replace(LYNX6_MOTORS[0], Jm=LYNX6_MOTORS[0].Jm * 0.02,
