@@ -94,7 +94,9 @@ def test_scalar_loop_equals_vectorised(implication):
     f = FastMamdani(thesis_flc_system(implication=implication))
     e, d = E.ravel()[::97], D.ravel()[::97]
     one = np.array([f.evaluate(e[i:i + 1], d[i:i + 1])[0][0] for i in range(e.size)])
-    np.testing.assert_array_equal(one, f.evaluate(e, d)[0])
+    # the loop sums the intervals' pieces, the array path the same integrals as linear forms
+    # over terms and pairs (FastMamdani._ruspini_weights): equal to rounding
+    np.testing.assert_allclose(one, f.evaluate(e, d)[0], rtol=1e-14, atol=1e-12)
     with pytest.raises(ValueError, match="'de' contains NaN"):
         f.evaluate(0.0, np.nan)
 

@@ -230,49 +230,72 @@ class FastMamdani:
             w = w * self._w
         return [np.where(C, w[..., :, None], 0.0).max(axis=-2) for C in self._cons]
 
-    def _centroid_ruspini(self, k, s, axis=-1):
-        """Closed-form area and moment per interval between neighbouring peaks.
+    def _ruspini_weights(self, k):
+        """Per-term and per-interval weights of :meth:`_centroid_ruspini` (cached).
 
-        On ``[p_k, p_k+1]`` with ``v = (u - p_k)/h`` the set is
-        ``max(f1(v), f2(v))`` with ``f1 = min(a, 1 - v)``, ``f2 = min(b, v)``
-        (Mamdani) or ``f1 = a (1 - v)``, ``f2 = b v`` (Larsen), ``a, b`` the
-        strengths of the two terms. ``f1`` falls, ``f2`` rises, so the set is
-        ``f1`` left of their crossing ``v*`` and ``f2`` right of it; both
-        pieces integrate in closed form. ``axis=0``: ``s`` is term-major ``(terms, m)``
-        (a batch; sums over a short last axis are slow in numpy).
+        On ``[p_j, p_j+1]`` (width ``h_j``, ``v = (u - p_j)/h_j``) the set is
+        ``max(f1, f2)``, ``f1`` the falling term ``j`` (strength ``a``), ``f2`` the rising
+        term ``j + 1`` (strength ``b``). Its area is ``area f1 + area f2 - area min(f1, f2)``
+        and so is its moment; the first two depend on one strength each, so summed over the
+        intervals they are one weight per term times a function of its strength:
+
+        * min (Mamdani): ``area f1 = F(a) = a - a^2/2``, ``int v f1 dv = m1(a) = (1 - (1 - a)^3)/6``
+          (``f2`` the mirror image); ``min(f1, f2) = min(c, v, 1 - v)`` with
+          ``c = min(a, b, 1/2)``, of area ``G(c) = c - c^2`` and centre ``v = 1/2``;
+        * prod (Larsen): ``area f1 = a/2``, ``int v f1 = a/6`` (``f2``: ``b/2``, ``b/3``);
+          ``min(f1, f2)`` has area ``q/2`` and moment ``q (1 + r)/6`` with ``q = ab/(a + b)``,
+          ``r = a/(a + b)`` (the crossing).
+
+        Returns the weights ``(per term (2, 2, n) [area; moment] x [F or s; m1 or 0],
+        per interval (2, n - 1) [area; moment])`` (Larsen: the moment's second pair weight
+        is in row 2 of a (3, n - 1) array).
         """
+        cache = self.__dict__.setdefault("_rw", {})
+        if k in cache:
+            return cache[k]
         p0, h = self._ruspini[k]
-        if axis == 0:
-            a, b = s[:-1], s[1:]
-            p0, h = p0[:, None], h[:, None]
-        else:
-            a, b = s[..., :-1], s[..., 1:]
+        z = np.zeros(1)
+        hl, hr = np.concatenate([z, h]), np.concatenate([h, z])  # interval left/right of a term
+        pl, pr = np.concatenate([z, p0]), np.concatenate([p0, z])
         if self.system.implication == "min":
-            m = np.minimum(np.minimum(a, b), 0.5)
-            # vs = a where m == a, else 1 - b where m == b, else 0.5; as arithmetic on 0/1
-            # masks (np.where on an irregular mask is ~20x slower than a multiply here)
-            ca, cb = m == a, m == b
-            vs = ca * a + ~ca * (cb * (1.0 - b) + ~cb * 0.5)
-            q = np.minimum(vs, 1.0 - a)
-            vs2, q2 = vs * vs, q * q
-            I1 = a * q + (vs - q) - 0.5 * (vs2 - q2)
-            J1 = 0.5 * a * q2 + 0.5 * (vs2 - q2) - (vs2 * vs - q2 * q) / 3.0
-            r = np.maximum(vs, b)
-            r2 = r * r
-            I2 = 0.5 * (r2 - vs2) + b * (1.0 - r)
-            J2 = (r2 * r - vs2 * vs) / 3.0 + 0.5 * b * (1.0 - r2)
+            term = np.array([hl + hr, hr * pr + hl * pl + hl * hl, hr * hr - hl * hl])
+            pair = np.array([h, h * (p0 + 0.5 * h)])
+        else:
+            term = np.array([0.5 * (hl + hr),
+                             0.5 * (hr * pr + hl * pl) + hr * hr / 6.0 + hl * hl / 3.0])
+            pair = np.array([0.5 * h, 0.5 * h * p0 + h * h / 6.0, h * h / 6.0])
+        cache[k] = (term, pair)
+        return cache[k]
+
+    def _centroid_ruspini(self, k, s, axis=-1):
+        """Closed-form centroid on a triangular (Ruspini) partition, as linear forms.
+
+        Area and moment of the set are sums of one function of each term's strength and
+        one of each neighbouring pair's (:meth:`_ruspini_weights`, where they are derived),
+        so the whole centroid is a few array operations and two small matrix products.
+        ``axis=0``: ``s`` is term-major ``(terms, m)`` (a batch; sums over a short last
+        axis are slow in numpy).
+        """
+        term, pair = self._ruspini_weights(k)
+        if axis != 0:
+            lead = s.shape[:-1]
+            s = s.reshape(-1, s.shape[-1]).T
+        a, b = s[:-1], s[1:]
+        if self.system.implication == "min":
+            F = s - 0.5 * s * s
+            c = np.minimum(np.minimum(a, b), 0.5)
+            G = c - c * c
+            A = term[0] @ F - pair[0] @ G
+            M = term[1] @ F + term[2] @ (s * (s * (s - 3.0) + 3.0) / 6.0) - pair[1] @ G
         else:
             ab = a + b
-            vs = a / np.maximum(ab, _SMALLEST)  # 0 where a = b = 0
-            vs2 = vs * vs
-            I1 = a * (vs - 0.5 * vs2)
-            J1 = a * (0.5 * vs2 - vs2 * vs / 3.0)
-            I2 = 0.5 * b * (1.0 - vs2)
-            J2 = b * (1.0 - vs2 * vs) / 3.0
-        Av, Mv = I1 + I2, J1 + J2
-        A = (h * Av).sum(axis)
-        M = (h * (p0 * Av + h * Mv)).sum(axis)
+            r = a / np.maximum(ab, _SMALLEST)  # 0 where a = b = 0
+            q = r * b
+            A = term[0] @ s - pair[0] @ q
+            M = term[1] @ s - pair[1] @ q - pair[2] @ (q * r)
         U = M / np.maximum(A, _SMALLEST)  # M = A = 0 where no rule fired
+        if axis != 0:
+            U, A = U.reshape(lead), A.reshape(lead)
         nofire = self.system.no_fire[k]
         return U + (A <= 0.0) * nofire if nofire else U
 
