@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from lynxlab import thesis
-from lynxlab.fuzzy.fast import FastMamdani
+from lynxlab.fuzzy.fast import FastMamdani, pl_params
 from lynxlab.fuzzy.flc import thesis_flc_system
 from lynxlab.fuzzy.skfuzzy_bridge import to_skfuzzy
 
@@ -82,8 +82,13 @@ def test_generic_path_for_overlapping_terms():
 
 
 def test_rejects_what_it_cannot_do_exactly():
-    with pytest.raises(ValueError, match="centroid"):
-        FastMamdani(thesis_flc_system(defuzz="mom"))
+    # mean/smallest/largest of maximum are read off the terms' tops: each must meet the
+    # universe (here a shoulder's top lies wholly past hi)
+    out = Term("far", "trapmf", (HI - 0.5, HI + 0.5, HI + 1.0, HI + 2.0))
+    for m in ("mom", "som", "lom"):
+        with pytest.raises(ValueError, match="top"):
+            FastMamdani(_system_for([out], "min", defuzz=m))
+    FastMamdani(_system_for([out], "min", defuzz="bisector"))  # the bisector needs no top
     f = FastMamdani(thesis_flc_system())
     with pytest.raises(ValueError, match="NaN"):
         f.evaluate(np.nan, 0.0)
@@ -148,12 +153,21 @@ def partitions(draw):
     return terms, strengths
 
 
-def _system_for(terms, implication):
+@st.composite
+def partitions2(draw):
+    """A random partition and two rows of strengths for it (two columns of one call)."""
+    terms, s1 = draw(partitions())
+    s2 = draw(st.lists(st.sampled_from([0.0, 1.0]) | st.floats(0.05, 1.0),
+                       min_size=len(terms), max_size=len(terms)))
+    return terms, [s1, s2]
+
+
+def _system_for(terms, implication, defuzz="centroid"):
     """A one-input system whose rule k concludes output term k (strengths set directly)."""
     inp = Variable("x", 0.0, 1.0, (Term("A", "trimf", (-1.0, 0.0, 2.0)),))
     out = Variable("u", LO, HI, tuple(terms), check_coverage=False)
     rules = [Rule(("A",), (t.name,)) for t in terms]
-    return MamdaniSystem([inp], [out], rules, implication=implication)
+    return MamdaniSystem([inp], [out], rules, implication=implication, defuzz=defuzz)
 
 
 def _pl_membership(term, x):
@@ -169,8 +183,8 @@ def _pl_membership(term, x):
     return mu
 
 
-def _dense_centroid(terms, strengths, implication, n=1_000_001):
-    """The centroid of the aggregated set sampled at ``n`` points (the reference)."""
+def _dense_set(terms, strengths, implication, n=1_000_001):
+    """The aggregated set sampled at ``n`` points: ``(x, memberships)``."""
     x = np.linspace(LO, HI, n)
     agg = np.zeros(n)
     for t, s in zip(terms, strengths, strict=True):
@@ -178,27 +192,75 @@ def _dense_centroid(terms, strengths, implication, n=1_000_001):
             continue
         mu = t(x) if x.size < 1000 else _pl_membership(t, x)
         agg = np.maximum(agg, np.minimum(s, mu) if implication == "min" else s * mu)
-    area, moment = segment_moments(x, agg)
+    return x, agg
+
+
+def _dense_centroid(terms, strengths, implication, n=1_000_001):
+    """The centroid of the aggregated set sampled at ``n`` points (the reference)."""
+    area, moment = segment_moments(*_dense_set(terms, strengths, implication, n))
     A = area.sum()
     return float(moment.sum() / A) if A > 0 else None
 
 
 @pytest.mark.parametrize("implication", ["min", "prod"])
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(p=partitions())
+@given(p=partitions2())
 def test_generic_centroid_is_exact_for_random_partitions(implication, p):
-    terms, strengths = p
+    terms, rows = p
     f = FastMamdani(_system_for(terms, implication))
-    s = np.array([strengths])
-    small = f._centroid(0, s)[0]  # one point: the plain-Python path
-    generic = f._centroid_generic(0, s)[0]  # the vectorised candidate-point path
-    ref = _dense_centroid(terms, strengths, implication)
+    S = np.array(rows)
+    generic = f._centroid_generic(0, S)  # both rows at once: the vectorised interval path
     span = HI - LO
-    if ref is None:  # nothing fired (or the fired terms lie outside the universe)
-        assert small == generic == f.system.no_fire[0]
-    else:
-        assert abs(small - ref) <= 1e-9 * span, (small, ref)
-        assert abs(small - generic) <= 1e-12 * span, (small, generic)
+    for strengths, gen in zip(rows, generic, strict=True):
+        small = f._centroid(0, np.array([strengths]))[0]  # one point: the plain-Python path
+        ref = _dense_centroid(terms, strengths, implication)
+        if ref is None:  # nothing fired (or the fired terms lie outside the universe)
+            assert small == gen == f.system.no_fire[0]
+        else:
+            assert abs(small - ref) <= 1e-9 * span, (small, ref)
+            assert abs(gen - ref) <= 1e-9 * span, (gen, ref)
+            assert abs(small - gen) <= 1e-12 * span, (small, gen)
+
+
+@pytest.mark.parametrize("implication", ["min", "prod"])
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(p=partitions2())
+def test_bisector_and_maximum_are_exact_for_random_partitions(implication, p):
+    from lynxlab.fuzzy import defuzz as dz
+
+    terms, rows = p
+    span = HI - LO
+    S = np.array(rows)
+    dx = span / 1_000_000
+    for method in ("bisector", "mom", "som", "lom"):
+        try:
+            f = FastMamdani(_system_for(terms, implication, defuzz=method))
+        except ValueError as err:  # a top outside the universe: refused, said so
+            assert method != "bisector" and "top" in str(err)
+            continue
+        got = f._centroid(0, S)
+        for strengths, g in zip(rows, got, strict=True):
+            x, agg = _dense_set(terms, strengths, implication)
+            if not (agg > 0).any():
+                assert g == f.system.no_fire[0]
+                continue
+            ref = float(getattr(dz, method)(x, agg))
+            if method == "bisector":  # the sampled set's kinks cost O(dx^2) of area
+                assert abs(g - ref) <= 1e-8 * span, (g, ref)
+                continue
+            # the exact maximum is read off the tops of the strongest terms; the samples
+            # find it only where each such top spans samples (a top of one point -- a
+            # triangle at strength 1, or under Larsen -- is hit by no sample or by chance)
+            top = max(strengths)
+            spans = []
+            for t, sv in zip(terms, strengths, strict=True):
+                if sv == top:
+                    a, b, c, d = pl_params(t)
+                    lo, hi = (a + top * (b - a), d - top * (d - c)) if implication == "min" \
+                        else (b, c)
+                    spans.append(min(hi, HI) - max(lo, LO))
+            if min(spans) >= 3 * dx:
+                assert abs(g - ref) <= 2 * dx, (method, g, ref)
 
 
 @pytest.mark.parametrize("implication", ["min", "prod"])
@@ -259,3 +321,20 @@ def test_dense_system_memberships_equal_its_terms_bit_for_bit(overlap):
         got = s.memberships(*[pts if w is v else np.zeros_like(pts) for w in s.inputs])
         i = s.inputs.index(v)
         np.testing.assert_array_equal(got[i], v.fuzzify(pts))
+
+
+@pytest.mark.parametrize("method", ["bisector", "mom", "som", "lom"])
+@pytest.mark.parametrize("implication", ["min", "prod"])
+@pytest.mark.parametrize("overlap", [1.0, 1.3])
+def test_other_defuzzifiers_one_point_and_many_agree(method, implication, overlap):
+    # the step path (plain Python: centroid_exact's pieces, the tops) against the array path
+    # (_Intervals), and both against the dense system to about one of its samples
+    f = FastMamdani(thesis_flc_system(overlap=overlap, implication=implication, defuzz=method))
+    rng = np.random.default_rng(4)
+    e, d = rng.uniform(1.1 * ELO, 1.1 * EHI, 60), rng.uniform(1.1 * DLO, 1.1 * DHI, 60)
+    many = f.evaluate(e, d)[0]
+    one = np.array([f.evaluate(e[i:i + 1], d[i:i + 1])[0][0] for i in range(e.size)])
+    np.testing.assert_allclose(one, many, rtol=0, atol=1e-12 * SPAN)
+    dense = thesis_flc_system(overlap=overlap, implication=implication, defuzz=method,
+                              resolution=32001).evaluate(e, d)[0]
+    assert np.abs(many - dense).max() <= 2 * SPAN / 32000

@@ -69,7 +69,12 @@ def test_five_terms_and_larsen_variants():
         c.reset(1)
         u = c.step(np.array([0.5]), np.zeros(1), 1e-3)
         assert np.isfinite(u).all() and u[0] > 0
-    assert thesis_flc(defuzz="mom").fast is False
+    # every Appendix C defuzzifier has the exact fast path (FastMamdani); fast=False keeps
+    # the dense-universe system, which agrees to about one universe sample
+    fast, dense = thesis_flc(defuzz="mom"), thesis_flc(defuzz="mom", fast=False)
+    assert fast.fast is True and dense.fast is False
+    E, D = np.linspace(-150, 150, 7), np.linspace(-90, 90, 7)
+    np.testing.assert_allclose(fast.surface(E, D), dense.surface(E, D), atol=320 / 2000)
 
 
 def test_bad_input():

@@ -93,7 +93,10 @@ def test_teacher_data_is_the_pid_in_flc_units():
 def test_table_flc_with_table_c2_is_the_thesis_flc():
     a = run_ijc(thesis_flc(), t_end=0.5)
     b = run_ijc(TableFLC(thesis.TABLE_C_2), t_end=0.5)
-    np.testing.assert_array_equal(a.u, b.u)
+    # TableFLC's array centroid sums linear forms (FastMamdani._ruspini_weights), the
+    # five-joint FLC step the intervals in plain Python: equal to rounding at each step,
+    # which the closed loop carries to ~1e-7 relative over 0.5 s
+    np.testing.assert_allclose(a.u, b.u, rtol=1e-6, atol=1e-9)
     E, DE = np.meshgrid(np.linspace(-170, 170, 41), np.linspace(-110, 110, 37))
     np.testing.assert_allclose(TableFLC(thesis.TABLE_C_2).surface(E, DE),
                                thesis_flc().surface(E, DE), rtol=1e-12, atol=1e-12)

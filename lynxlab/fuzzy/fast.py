@@ -19,6 +19,7 @@ simulation; the dense system stays the readable reference.
 
 from __future__ import annotations
 
+import math
 from bisect import bisect_right as _bisect_right
 
 import numpy as np
@@ -26,7 +27,7 @@ import numpy as np
 from ..checks import broadcast_inputs
 from .inference import MamdaniSystem
 
-__all__ = ["FastMamdani", "pl_params"]
+__all__ = ["FastMamdani", "pl_params", "DEFUZZ_EXACT"]
 
 _SMALLEST = 5e-324  # the smallest positive double: max(x, _SMALLEST) = x for every x > 0
 
@@ -72,6 +73,174 @@ class _PL:
         return np.clip(np.minimum(r, f), 0.0, 1.0)
 
 
+#: the defuzzifiers :class:`FastMamdani` evaluates exactly (no sampled universe)
+DEFUZZ_EXACT = ("centroid", "bisector", "mom", "som", "lom")
+
+
+class _Intervals:
+    """One output universe cut at every term's corners, for the exact defuzzifiers.
+
+    Between two neighbouring corners (and the universe bounds) every term is one straight
+    line -- its rise, its top or its fall -- or zero, and it is the same line for every
+    set of strengths. So per interval the set ``max_t min(s_t, line_t)`` (or
+    ``max_t s_t line_t``) is the upper envelope of a few known lines cut at known levels:
+    its kinks can only be where a line meets a level (a clip point, or a term's line
+    meeting another's plateau), where two lines cross (fixed: computed here once) or, for
+    Larsen, where two scaled lines cross. Those candidates are computed for all columns at
+    once; between two neighbouring candidates the set is one straight piece, integrated as
+    a trapezoid. A vertical edge (``a == b`` or ``c == d``) is a corner, so it is an
+    interval boundary and each side keeps its own value: no jump is bridged.
+
+    Arrays are per kept interval (one with some term on it) and per slot (the terms on it,
+    padded with the index ``n_terms``, whose strength is 0, on a zero line).
+    """
+
+    def __init__(self, o):
+        n = o.a.size
+        X = np.unique(np.clip(np.concatenate([o.a, o.b, o.c, o.d, [o.lo, o.hi]]), o.lo, o.hi))
+        x0, x1 = X[:-1], X[1:]
+        xm = (0.5 * (x0 + x1))[:, None]
+        a, b, c, d = o.a, o.b, o.c, o.d
+        act = (xm > a) & (xm < d)
+        rise = act & (xm < b)
+        fall = act & (xm > c)
+        db, dd = np.where(o.rise, b - a, 1.0), np.where(o.fall, d - c, 1.0)
+
+        def line(x):  # the same expressions as _PL.mu_exact on each piece
+            x = x[:, None]
+            return np.where(rise, (x - a) / db, np.where(fall, (d - x) / dd, act * 1.0))
+
+        Y0, Y1 = line(x0), line(x1)
+        keep = act.any(axis=1)
+        act, Y0, Y1 = act[keep], Y0[keep], Y1[keep]
+        self.x0, self.h = x0[keep], (x1 - x0)[keep]
+        m = int(act.sum(axis=1).max()) if act.size else 0
+        order = np.argsort(~act, axis=1, kind="stable")[:, :m]
+        on = np.take_along_axis(act, order, axis=1)
+        self.idx = np.where(on, order, n)
+        self.y0 = np.where(on, np.take_along_axis(Y0, order, axis=1), 0.0)
+        self.dy = np.where(on, np.take_along_axis(Y1, order, axis=1), 0.0) - self.y0
+        self.m, self.n = m, n
+        # where two lines cross inside an interval (min implication: fixed)
+        i, j = np.triu_indices(m, 1)
+        num = self.y0[:, i] - self.y0[:, j]
+        den = self.dy[:, j] - self.dy[:, i]
+        ok = den != 0.0
+        self.cross = np.where(ok, num / np.where(ok, den, 1.0), 0.0)
+        self.pairs = (i, j)
+        # mom/som/lom from the strengths alone: every term's top meets the universe
+        self.tops_inside = bool(np.all(np.maximum(b, o.lo) <= np.minimum(c, o.hi)))
+        self.abcd, self.lo, self.hi = (a, b, c, d), float(o.lo), float(o.hi)
+
+    def pieces(self, S, implication_min):
+        """``(v, y)`` of shape (N, K, C): sorted candidate points of every kept interval in
+        its own coordinate ``v = (u - x0)/h`` in [0, 1], and the set's value there."""
+        N = S.shape[0]
+        St = np.concatenate([S, np.zeros((N, 1))], axis=1)[:, self.idx]  # (N, K, m)
+        y0, dy = self.y0, self.dy
+        flat = dy == 0.0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            if implication_min:
+                # every line against every level: its own (the clip point) and the others'
+                v = (St[:, :, None, :] - y0[:, :, None]) / np.where(flat, 1.0, dy)[:, :, None]
+                v = np.where(flat[:, :, None], 0.0, v).reshape(St.shape[:2] + (-1,))
+                fixed = np.broadcast_to(self.cross, (N,) + self.cross.shape)
+                V = np.concatenate([np.zeros(St.shape[:2] + (1,)),
+                                    np.ones(St.shape[:2] + (1,)), fixed, v], axis=-1)
+            else:
+                i, j = self.pairs
+                P0, P1 = St * y0, St * (y0 + dy)
+                num = P0[..., i] - P0[..., j]
+                den = num - (P1[..., i] - P1[..., j])
+                ok = den != 0.0
+                v = np.where(ok, num / np.where(ok, den, 1.0), 0.0)
+                V = np.concatenate([np.zeros(St.shape[:2] + (1,)),
+                                    np.ones(St.shape[:2] + (1,)), v], axis=-1)
+        V = np.minimum(np.maximum(V, 0.0), 1.0)
+        V.sort(axis=-1)
+        Y = None
+        for t in range(self.m):
+            g = y0[:, t:t + 1] + V * dy[:, t:t + 1]
+            g = np.minimum(St[..., t:t + 1], g) if implication_min else St[..., t:t + 1] * g
+            Y = g if Y is None else np.maximum(Y, g)
+        return V, Y
+
+    def centroid_or_bisector(self, S, implication_min, bisector=False):
+        """Centroid (or bisector of area) per row of ``S`` (N, n); NaN where no area."""
+        if self.m == 0:
+            return np.full(S.shape[0], np.nan)
+        V, Y = self.pieces(S, implication_min)
+        va, vb, ya, yb = V[..., :-1], V[..., 1:], Y[..., :-1], Y[..., 1:]
+        dv = vb - va
+        Av = 0.5 * dv * (ya + yb)  # (N, K, C-1): the pieces' areas in v
+        h, x0 = self.h[:, None], self.x0[:, None]
+        if not bisector:
+            Mv = dv / 6.0 * (ya * (2.0 * va + vb) + yb * (va + 2.0 * vb))
+            Ak, Mk = Av.sum(-1), Mv.sum(-1)
+            A = Ak @ self.h
+            M = Ak @ (self.h * self.x0) + Mk @ (self.h * self.h)
+            return np.where(A > 0.0, M / np.where(A > 0.0, A, 1.0), np.nan)
+        N = S.shape[0]
+        area = (h * Av).reshape(N, -1)
+        cum = np.cumsum(area, axis=-1)
+        A = cum[:, -1]
+        half = 0.5 * A
+        k = np.argmax(cum >= half[:, None], axis=-1)[:, None]  # the piece holding the half
+        before = np.where(k > 0, np.take_along_axis(cum, np.maximum(k - 1, 0), -1), 0.0)
+        sub = half - before[:, 0]
+
+        def pick(z):
+            return np.take_along_axis(np.broadcast_to(z, Av.shape).reshape(N, -1), k, -1)[:, 0]
+
+        hk = pick(h)
+        y0k, y1k, dxk = pick(ya), pick(yb), hk * pick(dv)
+        slope = (y1k - y0k) / np.where(dxk > 0.0, dxk, 1.0)
+        # sub = y0 d + slope d^2 / 2 solved for d without cancellation
+        root = np.sqrt(np.maximum(y0k * y0k + 2.0 * slope * sub, 0.0))
+        den = y0k + root
+        u = pick(x0) + hk * pick(va) + 2.0 * sub / np.where(den > 0.0, den, 1.0)
+        return np.where(A > 0.0, u, np.nan)
+
+    def maximum(self, S, implication_min, method):
+        """Mean, smallest or largest of the maximum per row of ``S`` (N, n); NaN if empty.
+
+        The set's maximum is the largest strength ``S*``; it is reached exactly on the tops
+        of the terms of strength ``S*`` -- ``[a + S*(b - a), d - S*(d - c)]`` (min) or
+        ``[b, c]`` (prod) -- cut to the universe (they meet it: :attr:`tops_inside`). The
+        mean of maximum is the mean over their union by length; where the union has no
+        length (triangles under Larsen, or a strength of 1 on a triangle) it is the mean of
+        its distinct points. A sampled universe gives the nearest samples instead: it
+        agrees to about one sample step.
+        """
+        a, b, c, d = self.abcd
+        Smax = S.max(axis=-1, keepdims=True)
+        tie = (S == Smax) & (Smax > 0.0)
+        if implication_min:
+            lo_t, hi_t = a + Smax * (b - a), d - Smax * (d - c)
+        else:
+            lo_t, hi_t = np.broadcast_to(b, S.shape), np.broadcast_to(c, S.shape)
+        lo_t = np.where(tie, np.maximum(lo_t, self.lo), np.nan)
+        hi_t = np.where(tie, np.minimum(hi_t, self.hi), np.nan)
+        fired = tie.any(axis=-1)
+        if method == "som":
+            return np.where(fired, np.nanmin(np.where(tie, lo_t, np.inf), axis=-1), np.nan)
+        if method == "lom":
+            return np.where(fired, np.nanmax(np.where(tie, hi_t, -np.inf), axis=-1), np.nan)
+        ends = np.sort(np.concatenate([lo_t, hi_t], axis=-1), axis=-1)  # NaN last
+        e0, e1 = ends[:, :-1], ends[:, 1:]
+        mid = 0.5 * (e0 + e1)
+        inside = ((mid[:, :, None] >= lo_t[:, None, :])
+                  & (mid[:, :, None] <= hi_t[:, None, :])).any(axis=-1)
+        length = np.where(inside, e1 - e0, 0.0)
+        L = length.sum(-1)
+        mean_len = np.where(inside, length * mid, 0.0).sum(-1) / np.where(L > 0.0, L, 1.0)
+        pts = np.where(tie, lo_t, np.nan)  # a union without length: its distinct points
+        p = np.sort(pts, axis=-1)
+        new = np.concatenate([np.isfinite(p[:, :1]), p[:, 1:] > p[:, :-1]], axis=-1)
+        mean_pts = np.where(new, p, 0.0).sum(-1) / np.maximum(new.sum(-1), 1)
+        return np.where(fired, np.where(L > 0.0, mean_len, mean_pts), np.nan)
+
+
 class FastMamdani:
     """Exact centroid evaluation of a piecewise-linear :class:`MamdaniSystem`.
 
@@ -93,11 +262,9 @@ class FastMamdani:
     def __init__(self, system: MamdaniSystem, force_generic: bool = False):
         if not isinstance(system, MamdaniSystem):
             raise ValueError(f"FastMamdani needs a MamdaniSystem, got {type(system).__name__}")
-        if system.defuzz != "centroid":
-            raise ValueError(
-                f"FastMamdani is exact for defuzz='centroid' only, got {system.defuzz!r}; "
-                "evaluate the MamdaniSystem itself for the other methods"
-            )
+        if system.defuzz not in DEFUZZ_EXACT:
+            raise ValueError(f"FastMamdani evaluates defuzz in {DEFUZZ_EXACT}, got "
+                             f"{system.defuzz!r}; evaluate the MamdaniSystem itself")
         self.system = system
         self._force_generic = bool(force_generic)
         self.ins = [_PL(v) for v in system.inputs]
@@ -106,7 +273,12 @@ class FastMamdani:
         self._cons = [C.astype(bool) for C in system._cons]
         self._w = system._weights
         self._allw1 = bool(np.all(self._w == 1.0))
+        self._method = system.defuzz
         self._prep_outputs()
+        if self._method in ("mom", "som", "lom") and not all(e.tops_inside for e in self._env):
+            raise ValueError(f"FastMamdani: defuzz={self._method!r} is exact when every output "
+                             "term's top [b, c] meets its universe; evaluate the "
+                             "MamdaniSystem itself")
         self._prep_small()
         self._prep_cells()
         self._prep_scalar()
@@ -159,20 +331,8 @@ class FastMamdani:
         return out
 
     def _prep_outputs(self):
-        self._static, self._pairs, self._ruspini = [], [], []
-        for o in self.outs:
-            self._ruspini.append(self._is_ruspini(o))
-            n = o.a.size
-            # a vertical edge (a == b, or c == d) is a jump: the point one ulp outside it
-            # holds the value before the jump, so the trapezoids do not bridge it
-            jumps = np.concatenate([np.nextafter(o.a[~o.rise], -np.inf),
-                                    np.nextafter(o.d[~o.fall], np.inf)])
-            pts = np.concatenate([o.a, o.b, o.c, o.d, [o.lo, o.hi], jumps])
-            self._static.append(np.unique(np.clip(pts, o.lo, o.hi)))
-            # pairs of terms whose supports overlap (their lines may cross)
-            pairs = [(i, j) for i in range(n) for j in range(i + 1, n)
-                     if min(o.d[i], o.d[j]) > max(o.a[i], o.a[j])]
-            self._pairs.append(np.array(pairs, dtype=int).reshape(-1, 2))
+        self._ruspini = [self._is_ruspini(o) for o in self.outs]
+        self._env = [_Intervals(o) for o in self.outs]
 
     @staticmethod
     def _is_ruspini(o):
@@ -207,7 +367,7 @@ class FastMamdani:
 
     def term_strengths(self, *x):
         """Per output ``(..., n_terms)`` max firing per consequent term (as the system)."""
-        if self._cells is None:
+        if self._cells is None or self._method != "centroid":  # (else: eval2 / the cells)
             pts = self._points_small(x)
             if pts is not None:
                 return self._strengths_small(*pts)
@@ -300,10 +460,16 @@ class FastMamdani:
         return U + (A <= 0.0) * nofire if nofire else U
 
     def _centroid(self, k, s):
-        if self._ruspini[k] is not None and not self._force_generic:
+        """Crisp value of output ``k`` for term strengths ``s`` (..., n_terms), by the
+        system's defuzzifier (the name is historical: centroid or any of
+        :data:`DEFUZZ_EXACT`)."""
+        if self._method == "centroid" and self._ruspini[k] is not None \
+                and not self._force_generic:
             return self._centroid_ruspini(k, s)
         if s.size <= self.SCALAR_MAX * s.shape[-1]:
             return self._centroid_small(k, s)
+        if self._method != "centroid":
+            return self._generic(k, s, self._method)
         return self._centroid_generic(k, s)
 
     # -- any piecewise-linear partition, a few points: plain Python ---------------------
@@ -402,11 +568,17 @@ class FastMamdani:
         nofire = float(self.system.no_fire[k])
         mn = self.system.implication == "min"
         flat = s.reshape(-1, s.shape[-1]).tolist()
-        out = [self.centroid_exact(terms, row, lo, hi, mn, nofire) for row in flat]
+        if self._method in ("mom", "som", "lom"):
+            out = [self._maximum_exact(terms, row, lo, hi, mn, self._method, nofire)
+                   for row in flat]
+        else:
+            bis = self._method == "bisector"
+            out = [self.centroid_exact(terms, row, lo, hi, mn, nofire, bis) for row in flat]
         return np.array(out, dtype=float).reshape(s.shape[:-1])
 
     @staticmethod
-    def centroid_exact(terms, strengths, lo, hi, implication_min=True, no_fire=0.0):
+    def centroid_exact(terms, strengths, lo, hi, implication_min=True, no_fire=0.0,
+                       bisector=False):
         """Exact centroid of an aggregated piecewise-linear output set, in plain Python.
 
         Between consecutive breakpoints of the clipped (or scaled) terms -- their corners,
@@ -427,7 +599,11 @@ class FastMamdani:
             ``min(s, mu)`` (Mamdani) if True, ``s mu`` (Larsen) if False.
         no_fire : float
             The result when the set is empty (no area).
+        bisector : bool
+            Return the bisector of area instead: the point splitting the area in halves,
+            found on the same straight pieces (each a trapezoid: a quadratic to solve).
         """
+        pieces = [] if bisector else None
         live, xs = [], [lo, hi]
         for (a, b, c, d), st in zip(terms, strengths, strict=True):
             if st > 0.0 and d >= lo and a <= hi:
@@ -465,6 +641,8 @@ class FastMamdani:
                 y0, y1 = lines[0]
                 A += 0.5 * du * (y0 + y1)
                 M += du / 6.0 * (y0 * (2.0 * x0 + x1) + y1 * (x0 + 2.0 * x1))
+                if bisector:
+                    pieces.append((x0, du, y0, y1))
                 continue
             # upper envelope of the lines on (x0, x1), in the fraction f of the interval:
             # start on the highest line at x0 (the one ending higher on a tie), and move to
@@ -486,51 +664,75 @@ class FastMamdani:
                 h = u1 - u0
                 A += 0.5 * h * (yf + yg)
                 M += h / 6.0 * (yf * (2.0 * u0 + u1) + yg * (u0 + 2.0 * u1))
+                if bisector:
+                    pieces.append((u0, h, yf, yg))
                 if best is None:
                     break
                 cur, f, yf = best, g, yg
-        return M / A if A > 0.0 else no_fire
+        if not A > 0.0:
+            return no_fire
+        if not bisector:
+            return M / A
+        half, before = 0.5 * A, 0.0
+        for u0, du, y0, y1 in pieces:
+            area = 0.5 * du * (y0 + y1)
+            if before + area >= half and area > 0.0:
+                sub = half - before  # = y0 d + slope d^2 / 2, solved without cancellation
+                slope = (y1 - y0) / du
+                root = math.sqrt(max(y0 * y0 + 2.0 * slope * sub, 0.0))
+                return u0 + 2.0 * sub / (y0 + root)
+            before += area
+        return pieces[-1][0] + pieces[-1][1]  # rounding left the half past the last piece
+
+    @staticmethod
+    def _maximum_exact(terms, strengths, lo, hi, implication_min, method, no_fire):
+        """:meth:`_Intervals.maximum` for one point, in plain Python (mom, som or lom)."""
+        top = max(strengths)
+        if not top > 0.0:
+            return no_fire
+        spans = []
+        for (a, b, c, d), st in zip(terms, strengths, strict=True):
+            if st == top:
+                l, r = (a + top * (b - a), d - top * (d - c)) if implication_min else (b, c)
+                spans.append((l if l > lo else lo, r if r < hi else hi))
+        if method == "som":
+            return min(sp[0] for sp in spans)
+        if method == "lom":
+            return max(sp[1] for sp in spans)
+        spans.sort()
+        L = M = 0.0
+        cur_l, cur_r = spans[0]
+        for l, r in spans[1:] + [(math.inf, math.inf)]:  # merge the overlapping tops
+            if l <= cur_r:
+                cur_r = r if r > cur_r else cur_r
+                continue
+            L += cur_r - cur_l
+            M += (cur_r - cur_l) * 0.5 * (cur_l + cur_r)
+            cur_l, cur_r = l, r
+        if L > 0.0:
+            return M / L
+        pts = sorted({sp[0] for sp in spans})
+        return sum(pts) / len(pts)
 
     def _centroid_generic(self, k, s):
-        o, pairs = self.outs[k], self._pairs[k]
+        """The exact centroid of output ``k`` for strengths ``s`` (..., n_terms), any
+        piecewise-linear partition, vectorised over the leading axes (:class:`_Intervals`)."""
+        return self._generic(k, s, "centroid")
+
+    def _generic(self, k, s, method):
+        """The crisp output of output ``k`` by ``method`` (a :data:`DEFUZZ_EXACT` name) for
+        strengths ``s`` (..., n_terms), vectorised over the leading axes."""
+        env = self._env[k]
         lead = s.shape[:-1]
+        S = s.reshape(-1, s.shape[-1])
         mn = self.system.implication == "min"
-        # line families per term: rise, fall, top (y = alpha u + beta)
-        a, b, c, d = o.a, o.b, o.c, o.d
-        ar = np.where(o.rise, 1.0 / np.where(o.rise, b - a, 1.0), 0.0)
-        af = np.where(o.fall, -1.0 / np.where(o.fall, d - c, 1.0), 0.0)
-        if mn:
-            # clip points where s meets the edges
-            dyn = [a + s * (b - a), d - s * (d - c)]
-            al = np.broadcast_to(np.stack([ar, af, np.zeros_like(ar)], -1), lead + (a.size, 3))
-            be = np.stack([np.broadcast_to(-a * ar, s.shape),
-                           np.broadcast_to(-d * af, s.shape), s], -1)
+        nofire = self.system.no_fire[k]
+        if method in ("mom", "som", "lom"):
+            out = env.maximum(S, mn, method)
         else:
-            dyn = []
-            al = np.stack([s * ar, s * af, s], -1)
-            al = al.copy()
-            al[..., 2] = 0.0
-            be = np.stack([-s * a * ar, -s * d * af, s * np.where((c > b), 1.0, 0.0)], -1)
-        i, j = pairs[:, 0], pairs[:, 1]
-        ai, bi = al[..., i, :, None], be[..., i, :, None]   # (..., P, 3, 1)
-        aj, bj = al[..., j, None, :], be[..., j, None, :]   # (..., P, 1, 3)
-        den = ai - aj
-        ok = np.abs(den) > 1e-300
-        cross = np.where(ok, (bj - bi) / np.where(ok, den, 1.0), o.lo).reshape(lead + (-1,))
-        pts = [np.broadcast_to(self._static[k], lead + self._static[k].shape), cross, *dyn]
-        u = np.sort(np.clip(np.concatenate(pts, axis=-1), o.lo, o.hi), axis=-1)
-        mu = o.mu_exact(u[..., None, :].swapaxes(-1, -2)).swapaxes(-1, -2)  # (..., n, P)
-        if mn:
-            agg = np.minimum(s[..., :, None], mu).max(axis=-2)
-        else:
-            agg = (s[..., :, None] * mu).max(axis=-2)
-        u0, u1 = u[..., :-1], u[..., 1:]
-        y0, y1 = agg[..., :-1], agg[..., 1:]
-        du = u1 - u0
-        A = (0.5 * du * (y0 + y1)).sum(-1)
-        M = (du / 6.0 * (y0 * (2 * u0 + u1) + y1 * (u0 + 2 * u1))).sum(-1)
-        fired = A > 0
-        return np.where(fired, M / np.where(fired, A, 1.0), self.system.no_fire[k])
+            out = env.centroid_or_bisector(S, mn, method == "bisector")
+        out = np.where(np.isnan(out), nofire, out)
+        return out.reshape(lead)
 
     def evaluate(self, *x) -> tuple:
         """Crisp outputs, one array per output (exact centroid; no-fire -> system.no_fire).
@@ -562,7 +764,8 @@ class FastMamdani:
 
     def _prep_scalar(self):
         self._scalar = None
-        if self._cells is None or any(r is None for r in self._ruspini):
+        if (self._method != "centroid" or self._cells is None
+                or any(r is None for r in self._ruspini)):
             return
         rus, tables, _, use_min = self._cells
         ins = [(pl.b.tolist(), float(pl.lo), float(pl.hi), v.name)

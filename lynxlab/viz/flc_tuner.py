@@ -180,9 +180,10 @@ def _surface(n_terms: int, overlap: float, implication: str, defuzz: str) -> Sur
 
     ctl = FuzzyController(_system(n_terms, overlap, implication, defuzz))
     sysm = ctl.system
-    # enough for the picture; the cost is per grid point: the closed form (a triangular
-    # partition) costs ~1 us a point, the generic exact centroid (any other overlap) ~70 us
-    closed = ctl.fast and ctl._engine._ruspini[0] is not None
+    # enough for the picture; the cost is per grid point: the closed-form centroid (a
+    # triangular partition) costs ~0.2 us a point, the exact interval path (any other
+    # overlap, or another defuzzifier) ~5-15 us
+    closed = ctl.fast and defuzz == "centroid" and ctl._engine._ruspini[0] is not None
     n = 61 if closed else 41
     (elo, ehi), (dlo, dhi) = ((v.lo, v.hi) for v in sysm.inputs)
     E, D = np.meshgrid(np.linspace(elo, ehi, n), np.linspace(dlo, dhi, n), indexing="ij")
