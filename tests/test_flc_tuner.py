@@ -78,3 +78,16 @@ def test_a_new_surface_is_a_layer_over_the_cached_axes():
             assert tu._chrome is chrome  # the axes were not drawn again
         tu._bg = tu._chrome = None
         np.testing.assert_array_equal(pixels(live), pixels(tu.png()))
+
+
+@pytest.mark.parametrize(("overlap", "defuzz"), [(1.0, "centroid"), (1.3, "centroid"),
+                                                 (0.7, "bisector"), (1.0, "mom")])
+def test_surface_is_the_dense_system_to_a_sample(overlap, defuzz):
+    # the surface comes from the exact fast path (its "fired" from the same pass); the
+    # dense-universe system gives the same no-fire cells and values within its sample step
+    sf = flc_tuner._surface(7, overlap, "min", defuzz)
+    sysm = flc_tuner._system(7, overlap, "min", defuzz)
+    np.testing.assert_array_equal(sf.fires, sysm.fires(sf.E, sf.DE)[..., 0])
+    dense = np.stack([sysm.evaluate(sf.E[i], sf.DE[i])[0] for i in range(sf.E.shape[0])])
+    span = sysm.outputs[0].hi - sysm.outputs[0].lo
+    assert np.abs(sf.U - dense).max() <= 2 * span / (sysm.resolution - 1)

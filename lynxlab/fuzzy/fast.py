@@ -490,6 +490,18 @@ class FastMamdani:
                           strict=True)), float(o.lo), float(o.hi)) for o in self.outs]
         dont_care = [bool((self._ant[:, i] < 0).any()) for i in range(len(self.ins))]
         self._small = (ins, rules, outs, dont_care)
+        # per input, which terms can be non-zero where: the breakpoints X (every corner and
+        # the universe bounds), and per interval between them (and per breakpoint: both its
+        # intervals, for a vertical edge there) the terms whose support meets it
+        self._cands = []
+        for pl in self.ins:
+            X = np.unique(np.clip(np.concatenate([pl.a, pl.b, pl.c, pl.d, [pl.lo, pl.hi]]),
+                                  pl.lo, pl.hi))
+            xm = 0.5 * (X[:-1] + X[1:])
+            on = [np.flatnonzero((xm[j] > pl.a) & (xm[j] < pl.d)).tolist()
+                  for j in range(xm.size)] + [[]]
+            at = [sorted(set(on[j]) | set(on[j - 1] if j else [])) for j in range(X.size)]
+            self._cands.append((X.tolist(), on, at))
 
     @staticmethod
     def _mu1(x, a, b, c, d):
@@ -521,59 +533,97 @@ class FastMamdani:
 
     def _strengths_small(self, shape, points):
         """:meth:`term_strengths` of a few points, one at a time (no array overhead)."""
+        outs = self._small[2]
+        res = [np.zeros(shape + (len(o[0]),)) for o in outs]
+        flat = [r.reshape(-1, r.shape[-1]) for r in res]
+        for p, point in enumerate(points):
+            for f, Sk in zip(flat, self._point_strengths(point), strict=True):
+                f[p] = Sk
+        return res
+
+    def _point_strengths(self, point):
+        """Per output, the list of term strengths of one clipped point (a tuple of floats)."""
         import itertools
 
         ins, rules, outs, dont_care = self._small
         mu1 = self._mu1
         use_min = self.system.and_op == "min"
-        res = [np.zeros(shape + (len(o[0]),)) for o in outs]
-        flat = [r.reshape(-1, r.shape[-1]) for r in res]
+        nz = []  # per input: (term, membership) of the terms it belongs to
+        bis = _bisect_right
+        for terms, xv, dc, (X, on, at) in zip(ins, point, dont_care, self._cands, strict=True):
+            j = bis(X, xv) - 1
+            m = [(t, mu) for t in (at[j] if X[j] == xv else on[j])
+                 if (mu := mu1(xv, *terms[t])) > 0.0]
+            if dc:
+                m.append((-1, 1.0))
+            nz.append(m)
+        S = [[0.0] * len(o[0]) for o in outs]
+        if len(nz) == 2:  # two inputs (a PD-type FLC): no tuples of tuples
+            fired = [((t0, t1), ((v0 if v0 < v1 else v1) if use_min else v0 * v1))
+                     for t0, v0 in nz[0] for t1, v1 in nz[1]]
+        else:
+            fired = []
+            for combo in itertools.product(*nz):
+                w = None
+                for _, v in combo:
+                    w = v if w is None else ((w if w < v else v) if use_min else w * v)
+                fired.append((tuple(t for t, _ in combo), w))
         get = rules.get
-        for p, point in enumerate(points):
-            nz = []  # per input: (term, membership) of the terms it belongs to
-            for terms, xv, dc in zip(ins, point, dont_care, strict=True):
-                m = [(t, mu) for t, mu in enumerate([mu1(xv, *tm) for tm in terms]) if mu > 0.0]
-                if dc:
-                    m.append((-1, 1.0))
-                nz.append(m)
-            S = [[0.0] * len(o[0]) for o in outs]
-            if len(nz) == 2:  # two inputs (a PD-type FLC): no tuples of tuples
-                fired = [((t0, t1), ((v0 if v0 < v1 else v1) if use_min else v0 * v1))
-                         for t0, v0 in nz[0] for t1, v1 in nz[1]]
-            else:
-                fired = []
-                for combo in itertools.product(*nz):
-                    w = None
-                    for _, v in combo:
-                        w = v if w is None else ((w if w < v else v) if use_min else w * v)
-                    fired.append((tuple(t for t, _ in combo), w))
-            for key, w in fired:
-                hit = get(key)
-                if hit is None:
-                    continue
-                for wr, cons in hit:
-                    wk = w * wr
-                    for Sk, ck in zip(S, cons, strict=True):
-                        for t in ck:
-                            if wk > Sk[t]:
-                                Sk[t] = wk
-            for f, Sk in zip(flat, S, strict=True):
-                f[p] = Sk
-        return res
+        for key, w in fired:
+            hit = get(key)
+            if hit is None:
+                continue
+            for wr, cons in hit:
+                wk = w * wr
+                for Sk, ck in zip(S, cons, strict=True):
+                    for t in ck:
+                        if wk > Sk[t]:
+                            Sk[t] = wk
+        return S
+
+    def eval_point_fired(self, *x) -> tuple:
+        """``(outputs, fired)`` for one point given as real numbers, in plain Python.
+
+        The per-sample path of a controller on any partition and defuzzifier: the same
+        memberships, rules and exact defuzzifier as :meth:`evaluate` (its few-points path),
+        with no array made. ``fired[k]``: some term of output ``k`` has a strength > 0.
+
+        Parameters
+        ----------
+        *x : float
+            One value per input (clipped to its universe when the system clips; NaN raises
+            ValueError).
+        """
+        sysm = self.system
+        if len(x) != len(sysm.inputs):
+            raise TypeError(f"{sysm.name}: expected {len(sysm.inputs)} inputs, got {len(x)}")
+        if not sysm.clip_inputs:
+            outs = self.evaluate(*x)
+            S = self.term_strengths(*x)
+            return tuple(float(o) for o in outs), tuple(bool(Sk.max() > 0) for Sk in S)
+        point = []
+        for v, xv in zip(sysm.inputs, x, strict=True):
+            xv = float(xv)
+            if xv != xv:
+                raise ValueError(f"input {v.name!r} contains NaN")
+            point.append(v.lo if xv < v.lo else (v.hi if xv > v.hi else xv))
+        S = self._point_strengths(tuple(point))
+        return (tuple(self._crisp_small(k, Sk) for k, Sk in enumerate(S)),
+                tuple(max(Sk) > 0.0 for Sk in S))
+
+    def _crisp_small(self, k, row):
+        """The crisp value of output ``k`` for one list of strengths (plain Python)."""
+        terms, lo, hi = self._small[2][k]
+        nofire = float(self.system.no_fire[k])
+        mn = self.system.implication == "min"
+        if self._method in ("mom", "som", "lom"):
+            return self._maximum_exact(terms, row, lo, hi, mn, self._method, nofire)
+        return self.centroid_exact(terms, row, lo, hi, mn, nofire, self._method == "bisector")
 
     def _centroid_small(self, k, s):
         """:meth:`_centroid_generic` for a few points: per point, the exact centroid of
         ``max_t min(s_t, mu_t)`` (or ``max_t s_t mu_t``) by :meth:`centroid_exact`."""
-        terms, lo, hi = self._small[2][k]
-        nofire = float(self.system.no_fire[k])
-        mn = self.system.implication == "min"
-        flat = s.reshape(-1, s.shape[-1]).tolist()
-        if self._method in ("mom", "som", "lom"):
-            out = [self._maximum_exact(terms, row, lo, hi, mn, self._method, nofire)
-                   for row in flat]
-        else:
-            bis = self._method == "bisector"
-            out = [self.centroid_exact(terms, row, lo, hi, mn, nofire, bis) for row in flat]
+        out = [self._crisp_small(k, row) for row in s.reshape(-1, s.shape[-1]).tolist()]
         return np.array(out, dtype=float).reshape(s.shape[:-1])
 
     @staticmethod

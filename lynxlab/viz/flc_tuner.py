@@ -187,11 +187,12 @@ def _surface(n_terms: int, overlap: float, implication: str, defuzz: str) -> Sur
     n = 61 if closed else 41
     (elo, ehi), (dlo, dhi) = ((v.lo, v.hi) for v in sysm.inputs)
     E, D = np.meshgrid(np.linspace(elo, ehi, n), np.linspace(dlo, dhi, n), indexing="ij")
-    if ctl.fast:
-        U = np.asarray(ctl.surface(E, D), dtype=float)
+    if ctl.fast:  # the crisp output and "some rule fired" of the same pass
+        U, fires = (np.asarray(a) for a in ctl.fuzzy_output(E, D))
+        U, fires = U.astype(float), fires.astype(bool)
     else:
         U = np.stack([sysm.evaluate(E[i], D[i])[0] for i in range(n)])
-    fires = np.asarray(sysm.fires(E, D)[..., 0], dtype=bool)
+        fires = np.asarray(sysm.fires(E, D)[..., 0], dtype=bool)
     return Surface(*_frozen(E, D, U, fires))
 
 
@@ -249,7 +250,7 @@ class FLCTuner(Tuner):
         Control("implication", "method", kind="toggle",
                 options=(("Mamdani", "min"), ("Larsen", "prod"))),
         Control("defuzz", "defuzzifier", kind="dropdown",
-                options=tuple((d if d == "centroid" else f"{d} (slow)", d) for d in DEFUZZ)),
+                options=tuple((d, d) for d in DEFUZZ)),  # all exact and fast (FastMamdani)
         Control("joint", "joint", kind="dropdown",
                 options=tuple((f"joint {j + 1}", j) for j in range(5))),
     )
