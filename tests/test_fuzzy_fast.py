@@ -338,3 +338,24 @@ def test_other_defuzzifiers_one_point_and_many_agree(method, implication, overla
     dense = thesis_flc_system(overlap=overlap, implication=implication, defuzz=method,
                               resolution=32001).evaluate(e, d)[0]
     assert np.abs(many - dense).max() <= 2 * SPAN / 32000
+
+
+@settings(max_examples=60, deadline=None)
+@given(corners=st.lists(st.lists(st.sampled_from([-2.5, -2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0,
+                                                  3.0, 3.5]) | st.floats(-2.5, 3.5),
+                                 min_size=4, max_size=4), min_size=1, max_size=6),
+       data=st.data())
+def test_inclusion_exclusion_equals_the_envelope_walk(corners, data):
+    # the one-point Mamdani centroid (_Overlaps: layer-cake tables per overlapping set of
+    # terms) against centroid_exact (the envelope walked piece by piece), on partitions
+    # with vertical edges anywhere (repeated corners), shoulders and any overlap
+    from lynxlab.fuzzy.fast import _Overlaps
+
+    terms = [Term(f"T{k}", "trapmf", tuple(sorted(c))) for k, c in enumerate(corners)]
+    S = data.draw(st.lists(st.sampled_from([0.0, 1.0]) | st.floats(0.0, 1.0),
+                           min_size=len(terms), max_size=len(terms)))
+    f = FastMamdani(_system_for(terms, "min"))
+    ov = _Overlaps(f.outs[0])
+    assert ov.ok
+    walk = FastMamdani.centroid_exact([pl_params(t) for t in terms], S, LO, HI, True, -7.0)
+    assert ov.centroid(S, -7.0) == pytest.approx(walk, abs=1e-10 * (HI - LO))

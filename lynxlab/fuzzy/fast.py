@@ -241,6 +241,127 @@ class _Intervals:
         return np.where(fired, np.where(L > 0.0, mean_len, mean_pts), np.nan)
 
 
+class _Overlaps:
+    """The centroid of ``max_t min(s_t, mu_t)`` by inclusion-exclusion, for one point.
+
+    Pointwise ``max_t f_t = sum over non-empty sets Q of (-1)^(|Q|+1) min_{t in Q} f_t``, and
+    ``min_{t in Q} min(s_t, mu_t) = min(c_Q, g_Q)`` with ``c_Q = min_Q s_t`` and the fixed
+    function ``g_Q = min_Q mu_t`` -- concave on the terms' common support, cut to the
+    universe. By the layer-cake formula ``int min(c, g) du = int_0^c w(y) dy`` with
+    ``[l(y), r(y)]`` the set where ``g >= y`` and ``w = r - l``; ``l`` and ``r`` are linear
+    between the heights of ``g``'s vertices, so the area ``Phi_A(c)`` and the moment
+    ``Phi_M(c) = int_0^c (r^2 - l^2)/2 dy`` are tabulated once per set and read for any
+    ``c`` with a bisection and a few operations (exact: trapezoid / Simpson on linear /
+    quadratic integrands). Only sets whose terms share some support enter (in 1-D, those
+    that overlap pairwise). Min implication only (Larsen's ``min(s_i mu_i, s_j mu_j)`` is
+    no function of one level). :attr:`ok` is False when there would be too many sets.
+    """
+
+    MAX_SETS = 256
+
+    def __init__(self, o):
+        a, d = o.a, o.d
+        lo, hi = float(o.lo), float(o.hi)
+        n = a.size
+        L0, R0 = np.maximum(a, lo), np.minimum(d, hi)
+        sets, grow = [], [(t,) for t in range(n) if R0[t] > L0[t]]
+        while grow and len(sets) <= self.MAX_SETS:
+            sets += grow
+            grow = [q + (t,) for q in grow for t in range(q[-1] + 1, n)
+                    if min(R0[list(q)].min(), R0[t]) > max(L0[list(q)].max(), L0[t])]
+        self.ok = len(sets) <= self.MAX_SETS
+        self.by_first = [[] for _ in range(n)]
+        if not self.ok:
+            return
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+            self._tabulate(sets, o)
+
+    def _tabulate(self, sets, o):
+        """The layer-cake tables of every set of overlapping terms (see the class)."""
+        a, b, c, d = o.a, o.b, o.c, o.d
+        lo, hi = float(o.lo), float(o.hi)
+        L0, R0 = np.maximum(a, lo), np.minimum(d, hi)
+        pl = _PL.__new__(_PL)
+        for q in sets:
+            idx = list(q)
+            L, R = float(L0[idx].max()), float(R0[idx].min())
+            # vertices of g_Q: corners, crossings of any two edges, the ends
+            lines = []  # (slope, intercept) of every edge of the set's terms
+            for t in idx:
+                if b[t] > a[t]:
+                    lines.append((1.0 / (b[t] - a[t]), -a[t] / (b[t] - a[t])))
+                if d[t] > c[t]:
+                    lines.append((-1.0 / (d[t] - c[t]), d[t] / (d[t] - c[t])))
+                lines.append((0.0, 1.0))
+            pts = [L, R] + [float(v) for t in idx for v in (a[t], b[t], c[t], d[t])]
+            for i in range(len(lines)):
+                for j in range(i + 1, len(lines)):
+                    (k1, m1), (k2, m2) = lines[i], lines[j]
+                    if k1 != k2:
+                        pts.append((m2 - m1) / (k1 - k2))
+            pts = np.array(pts)
+            u = np.unique(np.clip(pts[np.isfinite(pts)], L, R))
+            pl.a, pl.b, pl.c, pl.d = a[idx], b[idx], c[idx], d[idx]
+            pl.rise, pl.fall = b[idx] > a[idx], d[idx] > c[idx]
+            g = _PL.mu_exact(pl, u[:, None]).min(axis=1)
+            # inside limits at the ends (a vertical edge there is the set's own jump)
+            top = int(np.argmax(g))
+            G = float(g[top])
+            if G <= 0.0:
+                continue
+            last = int(np.flatnonzero(g == G)[-1])
+            ui, gi = u[:top + 1], g[:top + 1]  # rising part: l(y)
+            ud, gd = u[last:][::-1], g[last:][::-1]  # falling part, reversed: r(y)
+            H = np.unique(np.concatenate([[0.0], g[g > 0.0], [G]]))
+            H = H[H <= G]
+            lH, rH = np.interp(H, gi, ui), np.interp(H, gd, ud)
+            if gi[0] > 0.0:  # a jump at the left end: l = L up to its height
+                lH = np.where(H <= gi[0], ui[0], lH)
+            if gd[0] > 0.0:
+                rH = np.where(H <= gd[0], ud[0], rH)
+            wH, qH = rH - lH, 0.5 * (rH * rH - lH * lH)
+            dH = np.diff(H)
+            lm, rm = 0.5 * (lH[:-1] + lH[1:]), 0.5 * (rH[:-1] + rH[1:])
+            qm = 0.5 * (rm * rm - lm * lm)
+            cumA = np.concatenate([[0.0], np.cumsum(0.5 * dH * (wH[:-1] + wH[1:]))])
+            cumM = np.concatenate([[0.0], np.cumsum(dH / 6.0 * (qH[:-1] + 4.0 * qm + qH[1:]))])
+            dl = np.diff(lH) / np.where(dH > 0, dH, 1.0)
+            dr = np.diff(rH) / np.where(dH > 0, dH, 1.0)
+            sign = 1.0 if len(q) % 2 else -1.0
+            table = (H.tolist(), lH.tolist(), rH.tolist(), dl.tolist() + [0.0],
+                     dr.tolist() + [0.0], cumA.tolist(), cumM.tolist(), G)
+            self.by_first[q[0]].append((q[1:], sign, table))
+
+    def centroid(self, S, no_fire):
+        """Centroid for one list of strengths ``S`` (plain Python floats)."""
+        bis = _bisect_right
+        A = M = 0.0
+        for t0, sets in enumerate(self.by_first):
+            s0 = S[t0]
+            if not s0 > 0.0:
+                continue
+            for rest, sign, (H, lH, rH, dl, dr, cumA, cumM, G) in sets:
+                cq = s0
+                for t in rest:
+                    st = S[t]
+                    if st < cq:
+                        cq = st
+                if not cq > 0.0:
+                    continue
+                if cq > G:
+                    cq = G
+                k = bis(H, cq) - 1
+                y = cq - H[k]
+                l0, r0 = lH[k], rH[k]
+                l1, r1 = l0 + y * dl[k], r0 + y * dr[k]
+                lm, rm = l0 + 0.5 * y * dl[k], r0 + 0.5 * y * dr[k]
+                A += sign * (cumA[k] + 0.5 * y * ((r0 - l0) + (r1 - l1)))
+                M += sign * (cumM[k] + y / 12.0 * ((r0 * r0 - l0 * l0)
+                                                    + 4.0 * (rm * rm - lm * lm)
+                                                    + (r1 * r1 - l1 * l1)))
+        return M / A if A > 0.0 else no_fire
+
+
 class FastMamdani:
     """Exact centroid evaluation of a piecewise-linear :class:`MamdaniSystem`.
 
@@ -490,6 +611,7 @@ class FastMamdani:
                           strict=True)), float(o.lo), float(o.hi)) for o in self.outs]
         dont_care = [bool((self._ant[:, i] < 0).any()) for i in range(len(self.ins))]
         self._small = (ins, rules, outs, dont_care)
+        self._overlaps = [None] * len(self.outs)  # _Overlaps per output, made when first used
         # per input, which terms can be non-zero where: the breakpoints X (every corner and
         # the universe bounds), and per interval between them (and per breakpoint: both its
         # intervals, for a vertical edge there) the terms whose support meets it
@@ -618,6 +740,12 @@ class FastMamdani:
         mn = self.system.implication == "min"
         if self._method in ("mom", "som", "lom"):
             return self._maximum_exact(terms, row, lo, hi, mn, self._method, nofire)
+        if mn and self._method == "centroid":
+            ov = self._overlaps[k]
+            if ov is None:
+                ov = self._overlaps[k] = _Overlaps(self.outs[k])
+            if ov.ok:
+                return ov.centroid(row, nofire)
         return self.centroid_exact(terms, row, lo, hi, mn, nofire, self._method == "bisector")
 
     def _centroid_small(self, k, s):
