@@ -20,10 +20,7 @@ MODULES = {m.__name__: m for m in public_modules()}
 FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 #: Modules whose examples fail today, each being rewritten by another change of issue 14
 #: (strict xfail: the test says so once they pass, and the entry must go).
-PENDING = {
-    # FastMamdani's example: its second line lacks "+SKIP" (needs ``system``, ``e``, ``de``)
-    "lynxlab.fuzzy.fast",
-}
+PENDING: set = set()
 
 
 def _tests(module):

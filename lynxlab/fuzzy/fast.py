@@ -15,6 +15,12 @@ rounding error. :class:`FastMamdani` wraps a :class:`~lynxlab.fuzzy.inference.Ma
 and evaluates it this way, vectorised over leading dimensions, with the same
 no-fire policy and input clipping. It is what the thesis FLC runs on in a
 simulation; the dense system stays the readable reference.
+
+Paths: a triangular (Ruspini) partition has a closed-form centroid (linear forms over
+terms and neighbouring pairs); any other partition is cut once at its corners into fixed
+intervals (:class:`_Intervals`: the kinks of all columns at once, also for the bisector);
+mean/smallest/largest of maximum are read off the strongest terms' tops; one point of a
+Mamdani system sums inclusion-exclusion tables over overlapping terms (:class:`_Overlaps`).
 """
 
 from __future__ import annotations
@@ -368,7 +374,8 @@ class FastMamdani:
     Parameters
     ----------
     system : MamdaniSystem
-        Inputs and outputs with triangle/trapezoid terms only, ``defuzz="centroid"``.
+        Inputs and outputs with triangle/trapezoid terms only; ``defuzz`` any of
+        :data:`DEFUZZ_EXACT` (mom/som/lom: every output term's top meets its universe).
     force_generic : bool
         Use the candidate-point algorithm even where the closed form for a
         triangular partition (neighbouring peaks, memberships summing to one)
@@ -376,8 +383,18 @@ class FastMamdani:
 
     Examples
     --------
-    >>> fast = FastMamdani(system)            # doctest: +SKIP
-    >>> (u,) = fast.evaluate(e, de)           # same as system.evaluate, exactly
+    The thesis FLC with wider triangles (not a Ruspini partition: the exact interval
+    path); the dense-universe system agrees to about one of its 2001 samples:
+
+    >>> import numpy as np
+    >>> from lynxlab.fuzzy.flc import thesis_flc_system
+    >>> system = thesis_flc_system(overlap=1.3)
+    >>> e, de = np.array([10.0, -40.0]), np.array([5.0, 20.0])
+    >>> (u,) = FastMamdani(system).evaluate(e, de)
+    >>> u
+    array([11.631109, -9.96364 ])
+    >>> bool(np.abs(u - system.evaluate(e, de)[0]).max() < 320 / 2000)
+    True
     """
 
     def __init__(self, system: MamdaniSystem, force_generic: bool = False):
