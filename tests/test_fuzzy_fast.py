@@ -232,6 +232,7 @@ def test_bisector_and_maximum_are_exact_for_random_partitions(implication, p):
     span = HI - LO
     S = np.array(rows)
     dx = span / 1_000_000
+    dense = [_dense_set(terms, strengths, implication) for strengths in rows]
     for method in ("bisector", "mom", "som", "lom"):
         try:
             f = FastMamdani(_system_for(terms, implication, defuzz=method))
@@ -239,8 +240,7 @@ def test_bisector_and_maximum_are_exact_for_random_partitions(implication, p):
             assert method != "bisector" and "top" in str(err)
             continue
         got = f._centroid(0, S)
-        for strengths, g in zip(rows, got, strict=True):
-            x, agg = _dense_set(terms, strengths, implication)
+        for strengths, g, (x, agg) in zip(rows, got, dense, strict=True):
             if not (agg > 0).any():
                 assert g == f.system.no_fire[0]
                 continue
