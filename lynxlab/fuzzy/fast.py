@@ -15,10 +15,17 @@ rounding error. :class:`FastMamdani` wraps a :class:`~lynxlab.fuzzy.inference.Ma
 and evaluates it this way, vectorised over leading dimensions, with the same
 no-fire policy and input clipping. It is what the thesis FLC runs on in a
 simulation; the dense system stays the readable reference.
+
+Paths: a triangular (Ruspini) partition has a closed-form centroid (linear forms over
+terms and neighbouring pairs); any other partition is cut once at its corners into fixed
+intervals (:class:`_Intervals`: the kinks of all columns at once, also for the bisector);
+mean/smallest/largest of maximum are read off the strongest terms' tops; one point of a
+Mamdani system sums inclusion-exclusion tables over overlapping terms (:class:`_Overlaps`).
 """
 
 from __future__ import annotations
 
+import math
 from bisect import bisect_right as _bisect_right
 
 import numpy as np
@@ -26,7 +33,7 @@ import numpy as np
 from ..checks import broadcast_inputs
 from .inference import MamdaniSystem
 
-__all__ = ["FastMamdani", "pl_params"]
+__all__ = ["FastMamdani", "pl_params", "DEFUZZ_EXACT"]
 
 _SMALLEST = 5e-324  # the smallest positive double: max(x, _SMALLEST) = x for every x > 0
 
@@ -72,13 +79,303 @@ class _PL:
         return np.clip(np.minimum(r, f), 0.0, 1.0)
 
 
+#: the defuzzifiers :class:`FastMamdani` evaluates exactly (no sampled universe)
+DEFUZZ_EXACT = ("centroid", "bisector", "mom", "som", "lom")
+
+
+class _Intervals:
+    """One output universe cut at every term's corners, for the exact defuzzifiers.
+
+    Between two neighbouring corners (and the universe bounds) every term is one straight
+    line -- its rise, its top or its fall -- or zero, and it is the same line for every
+    set of strengths. So per interval the set ``max_t min(s_t, line_t)`` (or
+    ``max_t s_t line_t``) is the upper envelope of a few known lines cut at known levels:
+    its kinks can only be where a line meets a level (a clip point, or a term's line
+    meeting another's plateau), where two lines cross (fixed: computed here once) or, for
+    Larsen, where two scaled lines cross. Those candidates are computed for all columns at
+    once; between two neighbouring candidates the set is one straight piece, integrated as
+    a trapezoid. A vertical edge (``a == b`` or ``c == d``) is a corner, so it is an
+    interval boundary and each side keeps its own value: no jump is bridged.
+
+    Arrays are per kept interval (one with some term on it) and per slot (the terms on it,
+    padded with the index ``n_terms``, whose strength is 0, on a zero line).
+    """
+
+    def __init__(self, o):
+        n = o.a.size
+        X = np.unique(np.clip(np.concatenate([o.a, o.b, o.c, o.d, [o.lo, o.hi]]), o.lo, o.hi))
+        x0, x1 = X[:-1], X[1:]
+        xm = (0.5 * (x0 + x1))[:, None]
+        a, b, c, d = o.a, o.b, o.c, o.d
+        act = (xm > a) & (xm < d)
+        rise = act & (xm < b)
+        fall = act & (xm > c)
+        db, dd = np.where(o.rise, b - a, 1.0), np.where(o.fall, d - c, 1.0)
+
+        def line(x):  # the same expressions as _PL.mu_exact on each piece
+            x = x[:, None]
+            return np.where(rise, (x - a) / db, np.where(fall, (d - x) / dd, act * 1.0))
+
+        Y0, Y1 = line(x0), line(x1)
+        keep = act.any(axis=1)
+        act, Y0, Y1 = act[keep], Y0[keep], Y1[keep]
+        self.x0, self.h = x0[keep], (x1 - x0)[keep]
+        m = int(act.sum(axis=1).max()) if act.size else 0
+        order = np.argsort(~act, axis=1, kind="stable")[:, :m]
+        on = np.take_along_axis(act, order, axis=1)
+        self.idx = np.where(on, order, n)
+        self.y0 = np.where(on, np.take_along_axis(Y0, order, axis=1), 0.0)
+        self.dy = np.where(on, np.take_along_axis(Y1, order, axis=1), 0.0) - self.y0
+        self.m, self.n = m, n
+        # where two lines cross inside an interval (min implication: fixed)
+        i, j = np.triu_indices(m, 1)
+        num = self.y0[:, i] - self.y0[:, j]
+        den = self.dy[:, j] - self.dy[:, i]
+        ok = den != 0.0
+        self.cross = np.where(ok, num / np.where(ok, den, 1.0), 0.0)
+        self.pairs = (i, j)
+        # mom/som/lom from the strengths alone: every term's top meets the universe
+        self.tops_inside = bool(np.all(np.maximum(b, o.lo) <= np.minimum(c, o.hi)))
+        self.abcd, self.lo, self.hi = (a, b, c, d), float(o.lo), float(o.hi)
+
+    def pieces(self, S, implication_min):
+        """``(v, y)`` of shape (N, K, C): sorted candidate points of every kept interval in
+        its own coordinate ``v = (u - x0)/h`` in [0, 1], and the set's value there."""
+        N = S.shape[0]
+        St = np.concatenate([S, np.zeros((N, 1))], axis=1)[:, self.idx]  # (N, K, m)
+        y0, dy = self.y0, self.dy
+        flat = dy == 0.0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            if implication_min:
+                # every line against every level: its own (the clip point) and the others'
+                v = (St[:, :, None, :] - y0[:, :, None]) / np.where(flat, 1.0, dy)[:, :, None]
+                v = np.where(flat[:, :, None], 0.0, v).reshape(St.shape[:2] + (-1,))
+                fixed = np.broadcast_to(self.cross, (N,) + self.cross.shape)
+                V = np.concatenate([np.zeros(St.shape[:2] + (1,)),
+                                    np.ones(St.shape[:2] + (1,)), fixed, v], axis=-1)
+            else:
+                i, j = self.pairs
+                P0, P1 = St * y0, St * (y0 + dy)
+                num = P0[..., i] - P0[..., j]
+                den = num - (P1[..., i] - P1[..., j])
+                ok = den != 0.0
+                v = np.where(ok, num / np.where(ok, den, 1.0), 0.0)
+                V = np.concatenate([np.zeros(St.shape[:2] + (1,)),
+                                    np.ones(St.shape[:2] + (1,)), v], axis=-1)
+        V = np.minimum(np.maximum(V, 0.0), 1.0)
+        V.sort(axis=-1)
+        Y = None
+        for t in range(self.m):
+            g = y0[:, t:t + 1] + V * dy[:, t:t + 1]
+            g = np.minimum(St[..., t:t + 1], g) if implication_min else St[..., t:t + 1] * g
+            Y = g if Y is None else np.maximum(Y, g)
+        return V, Y
+
+    def centroid_or_bisector(self, S, implication_min, bisector=False):
+        """Centroid (or bisector of area) per row of ``S`` (N, n); NaN where no area."""
+        if self.m == 0:
+            return np.full(S.shape[0], np.nan)
+        V, Y = self.pieces(S, implication_min)
+        va, vb, ya, yb = V[..., :-1], V[..., 1:], Y[..., :-1], Y[..., 1:]
+        dv = vb - va
+        Av = 0.5 * dv * (ya + yb)  # (N, K, C-1): the pieces' areas in v
+        h, x0 = self.h[:, None], self.x0[:, None]
+        if not bisector:
+            Mv = dv / 6.0 * (ya * (2.0 * va + vb) + yb * (va + 2.0 * vb))
+            Ak, Mk = Av.sum(-1), Mv.sum(-1)
+            A = Ak @ self.h
+            M = Ak @ (self.h * self.x0) + Mk @ (self.h * self.h)
+            return np.where(A > 0.0, M / np.where(A > 0.0, A, 1.0), np.nan)
+        N = S.shape[0]
+        area = (h * Av).reshape(N, -1)
+        cum = np.cumsum(area, axis=-1)
+        A = cum[:, -1]
+        half = 0.5 * A
+        k = np.argmax(cum >= half[:, None], axis=-1)[:, None]  # the piece holding the half
+        before = np.where(k > 0, np.take_along_axis(cum, np.maximum(k - 1, 0), -1), 0.0)
+        sub = half - before[:, 0]
+
+        def pick(z):
+            return np.take_along_axis(np.broadcast_to(z, Av.shape).reshape(N, -1), k, -1)[:, 0]
+
+        hk = pick(h)
+        y0k, y1k, dxk = pick(ya), pick(yb), hk * pick(dv)
+        slope = (y1k - y0k) / np.where(dxk > 0.0, dxk, 1.0)
+        # sub = y0 d + slope d^2 / 2 solved for d without cancellation
+        root = np.sqrt(np.maximum(y0k * y0k + 2.0 * slope * sub, 0.0))
+        den = y0k + root
+        u = pick(x0) + hk * pick(va) + 2.0 * sub / np.where(den > 0.0, den, 1.0)
+        return np.where(A > 0.0, u, np.nan)
+
+    def maximum(self, S, implication_min, method):
+        """Mean, smallest or largest of the maximum per row of ``S`` (N, n); NaN if empty.
+
+        The set's maximum is the largest strength ``S*``; it is reached exactly on the tops
+        of the terms of strength ``S*`` -- ``[a + S*(b - a), d - S*(d - c)]`` (min) or
+        ``[b, c]`` (prod) -- cut to the universe (they meet it: :attr:`tops_inside`). The
+        mean of maximum is the mean over their union by length; where the union has no
+        length (triangles under Larsen, or a strength of 1 on a triangle) it is the mean of
+        its distinct points. A sampled universe gives the nearest samples instead: it
+        agrees to about one sample step.
+        """
+        a, b, c, d = self.abcd
+        Smax = S.max(axis=-1, keepdims=True)
+        tie = (S == Smax) & (Smax > 0.0)
+        if implication_min:
+            lo_t, hi_t = a + Smax * (b - a), d - Smax * (d - c)
+        else:
+            lo_t, hi_t = np.broadcast_to(b, S.shape), np.broadcast_to(c, S.shape)
+        lo_t = np.where(tie, np.maximum(lo_t, self.lo), np.nan)
+        hi_t = np.where(tie, np.minimum(hi_t, self.hi), np.nan)
+        fired = tie.any(axis=-1)
+        if method == "som":
+            return np.where(fired, np.nanmin(np.where(tie, lo_t, np.inf), axis=-1), np.nan)
+        if method == "lom":
+            return np.where(fired, np.nanmax(np.where(tie, hi_t, -np.inf), axis=-1), np.nan)
+        ends = np.sort(np.concatenate([lo_t, hi_t], axis=-1), axis=-1)  # NaN last
+        e0, e1 = ends[:, :-1], ends[:, 1:]
+        mid = 0.5 * (e0 + e1)
+        inside = ((mid[:, :, None] >= lo_t[:, None, :])
+                  & (mid[:, :, None] <= hi_t[:, None, :])).any(axis=-1)
+        length = np.where(inside, e1 - e0, 0.0)
+        L = length.sum(-1)
+        mean_len = np.where(inside, length * mid, 0.0).sum(-1) / np.where(L > 0.0, L, 1.0)
+        pts = np.where(tie, lo_t, np.nan)  # a union without length: its distinct points
+        p = np.sort(pts, axis=-1)
+        new = np.concatenate([np.isfinite(p[:, :1]), p[:, 1:] > p[:, :-1]], axis=-1)
+        mean_pts = np.where(new, p, 0.0).sum(-1) / np.maximum(new.sum(-1), 1)
+        return np.where(fired, np.where(L > 0.0, mean_len, mean_pts), np.nan)
+
+
+class _Overlaps:
+    """The centroid of ``max_t min(s_t, mu_t)`` by inclusion-exclusion, for one point.
+
+    Pointwise ``max_t f_t = sum over non-empty sets Q of (-1)^(|Q|+1) min_{t in Q} f_t``, and
+    ``min_{t in Q} min(s_t, mu_t) = min(c_Q, g_Q)`` with ``c_Q = min_Q s_t`` and the fixed
+    function ``g_Q = min_Q mu_t`` -- concave on the terms' common support, cut to the
+    universe. By the layer-cake formula ``int min(c, g) du = int_0^c w(y) dy`` with
+    ``[l(y), r(y)]`` the set where ``g >= y`` and ``w = r - l``; ``l`` and ``r`` are linear
+    between the heights of ``g``'s vertices, so the area ``Phi_A(c)`` and the moment
+    ``Phi_M(c) = int_0^c (r^2 - l^2)/2 dy`` are tabulated once per set and read for any
+    ``c`` with a bisection and a few operations (exact: trapezoid / Simpson on linear /
+    quadratic integrands). Only sets whose terms share some support enter (in 1-D, those
+    that overlap pairwise). Min implication only (Larsen's ``min(s_i mu_i, s_j mu_j)`` is
+    no function of one level). :attr:`ok` is False when there would be too many sets.
+    """
+
+    MAX_SETS = 256
+
+    def __init__(self, o):
+        a, d = o.a, o.d
+        lo, hi = float(o.lo), float(o.hi)
+        n = a.size
+        L0, R0 = np.maximum(a, lo), np.minimum(d, hi)
+        sets, grow = [], [(t,) for t in range(n) if R0[t] > L0[t]]
+        while grow and len(sets) <= self.MAX_SETS:
+            sets += grow
+            grow = [q + (t,) for q in grow for t in range(q[-1] + 1, n)
+                    if min(R0[list(q)].min(), R0[t]) > max(L0[list(q)].max(), L0[t])]
+        self.ok = len(sets) <= self.MAX_SETS
+        self.by_first = [[] for _ in range(n)]
+        if not self.ok:
+            return
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+            self._tabulate(sets, o)
+
+    def _tabulate(self, sets, o):
+        """The layer-cake tables of every set of overlapping terms (see the class)."""
+        a, b, c, d = o.a, o.b, o.c, o.d
+        lo, hi = float(o.lo), float(o.hi)
+        L0, R0 = np.maximum(a, lo), np.minimum(d, hi)
+        pl = _PL.__new__(_PL)
+        for q in sets:
+            idx = list(q)
+            L, R = float(L0[idx].max()), float(R0[idx].min())
+            # vertices of g_Q: corners, crossings of any two edges, the ends
+            lines = []  # (slope, intercept) of every edge of the set's terms
+            for t in idx:
+                if b[t] > a[t]:
+                    lines.append((1.0 / (b[t] - a[t]), -a[t] / (b[t] - a[t])))
+                if d[t] > c[t]:
+                    lines.append((-1.0 / (d[t] - c[t]), d[t] / (d[t] - c[t])))
+                lines.append((0.0, 1.0))
+            pts = [L, R] + [float(v) for t in idx for v in (a[t], b[t], c[t], d[t])]
+            for i in range(len(lines)):
+                for j in range(i + 1, len(lines)):
+                    (k1, m1), (k2, m2) = lines[i], lines[j]
+                    if k1 != k2:
+                        pts.append((m2 - m1) / (k1 - k2))
+            pts = np.array(pts)
+            u = np.unique(np.clip(pts[np.isfinite(pts)], L, R))
+            pl.a, pl.b, pl.c, pl.d = a[idx], b[idx], c[idx], d[idx]
+            pl.rise, pl.fall = b[idx] > a[idx], d[idx] > c[idx]
+            g = _PL.mu_exact(pl, u[:, None]).min(axis=1)
+            # inside limits at the ends (a vertical edge there is the set's own jump)
+            top = int(np.argmax(g))
+            G = float(g[top])
+            if G <= 0.0:
+                continue
+            last = int(np.flatnonzero(g == G)[-1])
+            ui, gi = u[:top + 1], g[:top + 1]  # rising part: l(y)
+            ud, gd = u[last:][::-1], g[last:][::-1]  # falling part, reversed: r(y)
+            H = np.unique(np.concatenate([[0.0], g[g > 0.0], [G]]))
+            H = H[H <= G]
+            lH, rH = np.interp(H, gi, ui), np.interp(H, gd, ud)
+            if gi[0] > 0.0:  # a jump at the left end: l = L up to its height
+                lH = np.where(H <= gi[0], ui[0], lH)
+            if gd[0] > 0.0:
+                rH = np.where(H <= gd[0], ud[0], rH)
+            wH, qH = rH - lH, 0.5 * (rH * rH - lH * lH)
+            dH = np.diff(H)
+            lm, rm = 0.5 * (lH[:-1] + lH[1:]), 0.5 * (rH[:-1] + rH[1:])
+            qm = 0.5 * (rm * rm - lm * lm)
+            cumA = np.concatenate([[0.0], np.cumsum(0.5 * dH * (wH[:-1] + wH[1:]))])
+            cumM = np.concatenate([[0.0], np.cumsum(dH / 6.0 * (qH[:-1] + 4.0 * qm + qH[1:]))])
+            dl = np.diff(lH) / np.where(dH > 0, dH, 1.0)
+            dr = np.diff(rH) / np.where(dH > 0, dH, 1.0)
+            sign = 1.0 if len(q) % 2 else -1.0
+            table = (H.tolist(), lH.tolist(), rH.tolist(), dl.tolist() + [0.0],
+                     dr.tolist() + [0.0], cumA.tolist(), cumM.tolist(), G)
+            self.by_first[q[0]].append((q[1:], sign, table))
+
+    def centroid(self, S, no_fire):
+        """Centroid for one list of strengths ``S`` (plain Python floats)."""
+        bis = _bisect_right
+        A = M = 0.0
+        for t0, sets in enumerate(self.by_first):
+            s0 = S[t0]
+            if not s0 > 0.0:
+                continue
+            for rest, sign, (H, lH, rH, dl, dr, cumA, cumM, G) in sets:
+                cq = s0
+                for t in rest:
+                    st = S[t]
+                    if st < cq:
+                        cq = st
+                if not cq > 0.0:
+                    continue
+                if cq > G:
+                    cq = G
+                k = bis(H, cq) - 1
+                y = cq - H[k]
+                l0, r0 = lH[k], rH[k]
+                l1, r1 = l0 + y * dl[k], r0 + y * dr[k]
+                lm, rm = l0 + 0.5 * y * dl[k], r0 + 0.5 * y * dr[k]
+                A += sign * (cumA[k] + 0.5 * y * ((r0 - l0) + (r1 - l1)))
+                M += sign * (cumM[k] + y / 12.0 * ((r0 * r0 - l0 * l0)
+                                                    + 4.0 * (rm * rm - lm * lm)
+                                                    + (r1 * r1 - l1 * l1)))
+        return M / A if A > 0.0 else no_fire
+
+
 class FastMamdani:
     """Exact centroid evaluation of a piecewise-linear :class:`MamdaniSystem`.
 
     Parameters
     ----------
     system : MamdaniSystem
-        Inputs and outputs with triangle/trapezoid terms only, ``defuzz="centroid"``.
+        Inputs and outputs with triangle/trapezoid terms only; ``defuzz`` any of
+        :data:`DEFUZZ_EXACT` (mom/som/lom: every output term's top meets its universe).
     force_generic : bool
         Use the candidate-point algorithm even where the closed form for a
         triangular partition (neighbouring peaks, memberships summing to one)
@@ -86,18 +383,26 @@ class FastMamdani:
 
     Examples
     --------
-    >>> fast = FastMamdani(system)            # doctest: +SKIP
-    >>> (u,) = fast.evaluate(e, de)           # same as system.evaluate, exactly
+    The thesis FLC with wider triangles (not a Ruspini partition: the exact interval
+    path); the dense-universe system agrees to about one of its 2001 samples:
+
+    >>> import numpy as np
+    >>> from lynxlab.fuzzy.flc import thesis_flc_system
+    >>> system = thesis_flc_system(overlap=1.3)
+    >>> e, de = np.array([10.0, -40.0]), np.array([5.0, 20.0])
+    >>> (u,) = FastMamdani(system).evaluate(e, de)
+    >>> u
+    array([11.631109, -9.96364 ])
+    >>> bool(np.abs(u - system.evaluate(e, de)[0]).max() < 320 / 2000)
+    True
     """
 
     def __init__(self, system: MamdaniSystem, force_generic: bool = False):
         if not isinstance(system, MamdaniSystem):
             raise ValueError(f"FastMamdani needs a MamdaniSystem, got {type(system).__name__}")
-        if system.defuzz != "centroid":
-            raise ValueError(
-                f"FastMamdani is exact for defuzz='centroid' only, got {system.defuzz!r}; "
-                "evaluate the MamdaniSystem itself for the other methods"
-            )
+        if system.defuzz not in DEFUZZ_EXACT:
+            raise ValueError(f"FastMamdani evaluates defuzz in {DEFUZZ_EXACT}, got "
+                             f"{system.defuzz!r}; evaluate the MamdaniSystem itself")
         self.system = system
         self._force_generic = bool(force_generic)
         self.ins = [_PL(v) for v in system.inputs]
@@ -106,7 +411,12 @@ class FastMamdani:
         self._cons = [C.astype(bool) for C in system._cons]
         self._w = system._weights
         self._allw1 = bool(np.all(self._w == 1.0))
+        self._method = system.defuzz
         self._prep_outputs()
+        if self._method in ("mom", "som", "lom") and not all(e.tops_inside for e in self._env):
+            raise ValueError(f"FastMamdani: defuzz={self._method!r} is exact when every output "
+                             "term's top [b, c] meets its universe; evaluate the "
+                             "MamdaniSystem itself")
         self._prep_small()
         self._prep_cells()
         self._prep_scalar()
@@ -159,20 +469,8 @@ class FastMamdani:
         return out
 
     def _prep_outputs(self):
-        self._static, self._pairs, self._ruspini = [], [], []
-        for o in self.outs:
-            self._ruspini.append(self._is_ruspini(o))
-            n = o.a.size
-            # a vertical edge (a == b, or c == d) is a jump: the point one ulp outside it
-            # holds the value before the jump, so the trapezoids do not bridge it
-            jumps = np.concatenate([np.nextafter(o.a[~o.rise], -np.inf),
-                                    np.nextafter(o.d[~o.fall], np.inf)])
-            pts = np.concatenate([o.a, o.b, o.c, o.d, [o.lo, o.hi], jumps])
-            self._static.append(np.unique(np.clip(pts, o.lo, o.hi)))
-            # pairs of terms whose supports overlap (their lines may cross)
-            pairs = [(i, j) for i in range(n) for j in range(i + 1, n)
-                     if min(o.d[i], o.d[j]) > max(o.a[i], o.a[j])]
-            self._pairs.append(np.array(pairs, dtype=int).reshape(-1, 2))
+        self._ruspini = [self._is_ruspini(o) for o in self.outs]
+        self._env = [_Intervals(o) for o in self.outs]
 
     @staticmethod
     def _is_ruspini(o):
@@ -207,7 +505,7 @@ class FastMamdani:
 
     def term_strengths(self, *x):
         """Per output ``(..., n_terms)`` max firing per consequent term (as the system)."""
-        if self._cells is None:
+        if self._cells is None or self._method != "centroid":  # (else: eval2 / the cells)
             pts = self._points_small(x)
             if pts is not None:
                 return self._strengths_small(*pts)
@@ -230,57 +528,86 @@ class FastMamdani:
             w = w * self._w
         return [np.where(C, w[..., :, None], 0.0).max(axis=-2) for C in self._cons]
 
-    def _centroid_ruspini(self, k, s, axis=-1):
-        """Closed-form area and moment per interval between neighbouring peaks.
+    def _ruspini_weights(self, k):
+        """Per-term and per-interval weights of :meth:`_centroid_ruspini` (cached).
 
-        On ``[p_k, p_k+1]`` with ``v = (u - p_k)/h`` the set is
-        ``max(f1(v), f2(v))`` with ``f1 = min(a, 1 - v)``, ``f2 = min(b, v)``
-        (Mamdani) or ``f1 = a (1 - v)``, ``f2 = b v`` (Larsen), ``a, b`` the
-        strengths of the two terms. ``f1`` falls, ``f2`` rises, so the set is
-        ``f1`` left of their crossing ``v*`` and ``f2`` right of it; both
-        pieces integrate in closed form. ``axis=0``: ``s`` is term-major ``(terms, m)``
-        (a batch; sums over a short last axis are slow in numpy).
+        On ``[p_j, p_j+1]`` (width ``h_j``, ``v = (u - p_j)/h_j``) the set is
+        ``max(f1, f2)``, ``f1`` the falling term ``j`` (strength ``a``), ``f2`` the rising
+        term ``j + 1`` (strength ``b``). Its area is ``area f1 + area f2 - area min(f1, f2)``
+        and so is its moment; the first two depend on one strength each, so summed over the
+        intervals they are one weight per term times a function of its strength:
+
+        * min (Mamdani): ``area f1 = F(a) = a - a^2/2``, ``int v f1 dv = m1(a) = (1 - (1 - a)^3)/6``
+          (``f2`` the mirror image); ``min(f1, f2) = min(c, v, 1 - v)`` with
+          ``c = min(a, b, 1/2)``, of area ``G(c) = c - c^2`` and centre ``v = 1/2``;
+        * prod (Larsen): ``area f1 = a/2``, ``int v f1 = a/6`` (``f2``: ``b/2``, ``b/3``);
+          ``min(f1, f2)`` has area ``q/2`` and moment ``q (1 + r)/6`` with ``q = ab/(a + b)``,
+          ``r = a/(a + b)`` (the crossing).
+
+        Returns the weights ``(per term (2, 2, n) [area; moment] x [F or s; m1 or 0],
+        per interval (2, n - 1) [area; moment])`` (Larsen: the moment's second pair weight
+        is in row 2 of a (3, n - 1) array).
         """
+        cache = self.__dict__.setdefault("_rw", {})
+        if k in cache:
+            return cache[k]
         p0, h = self._ruspini[k]
-        if axis == 0:
-            a, b = s[:-1], s[1:]
-            p0, h = p0[:, None], h[:, None]
-        else:
-            a, b = s[..., :-1], s[..., 1:]
+        z = np.zeros(1)
+        hl, hr = np.concatenate([z, h]), np.concatenate([h, z])  # interval left/right of a term
+        pl, pr = np.concatenate([z, p0]), np.concatenate([p0, z])
         if self.system.implication == "min":
-            m = np.minimum(np.minimum(a, b), 0.5)
-            # vs = a where m == a, else 1 - b where m == b, else 0.5; as arithmetic on 0/1
-            # masks (np.where on an irregular mask is ~20x slower than a multiply here)
-            ca, cb = m == a, m == b
-            vs = ca * a + ~ca * (cb * (1.0 - b) + ~cb * 0.5)
-            q = np.minimum(vs, 1.0 - a)
-            vs2, q2 = vs * vs, q * q
-            I1 = a * q + (vs - q) - 0.5 * (vs2 - q2)
-            J1 = 0.5 * a * q2 + 0.5 * (vs2 - q2) - (vs2 * vs - q2 * q) / 3.0
-            r = np.maximum(vs, b)
-            r2 = r * r
-            I2 = 0.5 * (r2 - vs2) + b * (1.0 - r)
-            J2 = (r2 * r - vs2 * vs) / 3.0 + 0.5 * b * (1.0 - r2)
+            term = np.array([hl + hr, hr * pr + hl * pl + hl * hl, hr * hr - hl * hl])
+            pair = np.array([h, h * (p0 + 0.5 * h)])
+        else:
+            term = np.array([0.5 * (hl + hr),
+                             0.5 * (hr * pr + hl * pl) + hr * hr / 6.0 + hl * hl / 3.0])
+            pair = np.array([0.5 * h, 0.5 * h * p0 + h * h / 6.0, h * h / 6.0])
+        cache[k] = (term, pair)
+        return cache[k]
+
+    def _centroid_ruspini(self, k, s, axis=-1):
+        """Closed-form centroid on a triangular (Ruspini) partition, as linear forms.
+
+        Area and moment of the set are sums of one function of each term's strength and
+        one of each neighbouring pair's (:meth:`_ruspini_weights`, where they are derived),
+        so the whole centroid is a few array operations and two small matrix products.
+        ``axis=0``: ``s`` is term-major ``(terms, m)`` (a batch; sums over a short last
+        axis are slow in numpy).
+        """
+        term, pair = self._ruspini_weights(k)
+        if axis != 0:
+            lead = s.shape[:-1]
+            s = s.reshape(-1, s.shape[-1]).T
+        a, b = s[:-1], s[1:]
+        if self.system.implication == "min":
+            F = s - 0.5 * s * s
+            c = np.minimum(np.minimum(a, b), 0.5)
+            G = c - c * c
+            A = term[0] @ F - pair[0] @ G
+            M = term[1] @ F + term[2] @ (s * (s * (s - 3.0) + 3.0) / 6.0) - pair[1] @ G
         else:
             ab = a + b
-            vs = a / np.maximum(ab, _SMALLEST)  # 0 where a = b = 0
-            vs2 = vs * vs
-            I1 = a * (vs - 0.5 * vs2)
-            J1 = a * (0.5 * vs2 - vs2 * vs / 3.0)
-            I2 = 0.5 * b * (1.0 - vs2)
-            J2 = b * (1.0 - vs2 * vs) / 3.0
-        Av, Mv = I1 + I2, J1 + J2
-        A = (h * Av).sum(axis)
-        M = (h * (p0 * Av + h * Mv)).sum(axis)
+            r = a / np.maximum(ab, _SMALLEST)  # 0 where a = b = 0
+            q = r * b
+            A = term[0] @ s - pair[0] @ q
+            M = term[1] @ s - pair[1] @ q - pair[2] @ (q * r)
         U = M / np.maximum(A, _SMALLEST)  # M = A = 0 where no rule fired
+        if axis != 0:
+            U, A = U.reshape(lead), A.reshape(lead)
         nofire = self.system.no_fire[k]
         return U + (A <= 0.0) * nofire if nofire else U
 
     def _centroid(self, k, s):
-        if self._ruspini[k] is not None and not self._force_generic:
+        """Crisp value of output ``k`` for term strengths ``s`` (..., n_terms), by the
+        system's defuzzifier (the name is historical: centroid or any of
+        :data:`DEFUZZ_EXACT`)."""
+        if self._method == "centroid" and self._ruspini[k] is not None \
+                and not self._force_generic:
             return self._centroid_ruspini(k, s)
         if s.size <= self.SCALAR_MAX * s.shape[-1]:
             return self._centroid_small(k, s)
+        if self._method != "centroid":
+            return self._generic(k, s, self._method)
         return self._centroid_generic(k, s)
 
     # -- any piecewise-linear partition, a few points: plain Python ---------------------
@@ -301,6 +628,19 @@ class FastMamdani:
                           strict=True)), float(o.lo), float(o.hi)) for o in self.outs]
         dont_care = [bool((self._ant[:, i] < 0).any()) for i in range(len(self.ins))]
         self._small = (ins, rules, outs, dont_care)
+        self._overlaps = [None] * len(self.outs)  # _Overlaps per output, made when first used
+        # per input, which terms can be non-zero where: the breakpoints X (every corner and
+        # the universe bounds), and per interval between them (and per breakpoint: both its
+        # intervals, for a vertical edge there) the terms whose support meets it
+        self._cands = []
+        for pl in self.ins:
+            X = np.unique(np.clip(np.concatenate([pl.a, pl.b, pl.c, pl.d, [pl.lo, pl.hi]]),
+                                  pl.lo, pl.hi))
+            xm = 0.5 * (X[:-1] + X[1:])
+            on = [np.flatnonzero((xm[j] > pl.a) & (xm[j] < pl.d)).tolist()
+                  for j in range(xm.size)] + [[]]
+            at = [sorted(set(on[j]) | set(on[j - 1] if j else [])) for j in range(X.size)]
+            self._cands.append((X.tolist(), on, at))
 
     @staticmethod
     def _mu1(x, a, b, c, d):
@@ -332,58 +672,108 @@ class FastMamdani:
 
     def _strengths_small(self, shape, points):
         """:meth:`term_strengths` of a few points, one at a time (no array overhead)."""
+        outs = self._small[2]
+        res = [np.zeros(shape + (len(o[0]),)) for o in outs]
+        flat = [r.reshape(-1, r.shape[-1]) for r in res]
+        for p, point in enumerate(points):
+            for f, Sk in zip(flat, self._point_strengths(point), strict=True):
+                f[p] = Sk
+        return res
+
+    def _point_strengths(self, point):
+        """Per output, the list of term strengths of one clipped point (a tuple of floats)."""
         import itertools
 
         ins, rules, outs, dont_care = self._small
         mu1 = self._mu1
         use_min = self.system.and_op == "min"
-        res = [np.zeros(shape + (len(o[0]),)) for o in outs]
-        flat = [r.reshape(-1, r.shape[-1]) for r in res]
+        nz = []  # per input: (term, membership) of the terms it belongs to
+        bis = _bisect_right
+        for terms, xv, dc, (X, on, at) in zip(ins, point, dont_care, self._cands, strict=True):
+            j = bis(X, xv) - 1
+            m = [(t, mu) for t in (at[j] if X[j] == xv else on[j])
+                 if (mu := mu1(xv, *terms[t])) > 0.0]
+            if dc:
+                m.append((-1, 1.0))
+            nz.append(m)
+        S = [[0.0] * len(o[0]) for o in outs]
+        if len(nz) == 2:  # two inputs (a PD-type FLC): no tuples of tuples
+            fired = [((t0, t1), ((v0 if v0 < v1 else v1) if use_min else v0 * v1))
+                     for t0, v0 in nz[0] for t1, v1 in nz[1]]
+        else:
+            fired = []
+            for combo in itertools.product(*nz):
+                w = None
+                for _, v in combo:
+                    w = v if w is None else ((w if w < v else v) if use_min else w * v)
+                fired.append((tuple(t for t, _ in combo), w))
         get = rules.get
-        for p, point in enumerate(points):
-            nz = []  # per input: (term, membership) of the terms it belongs to
-            for terms, xv, dc in zip(ins, point, dont_care, strict=True):
-                m = [(t, mu) for t, mu in enumerate([mu1(xv, *tm) for tm in terms]) if mu > 0.0]
-                if dc:
-                    m.append((-1, 1.0))
-                nz.append(m)
-            S = [[0.0] * len(o[0]) for o in outs]
-            if len(nz) == 2:  # two inputs (a PD-type FLC): no tuples of tuples
-                fired = [((t0, t1), ((v0 if v0 < v1 else v1) if use_min else v0 * v1))
-                         for t0, v0 in nz[0] for t1, v1 in nz[1]]
-            else:
-                fired = []
-                for combo in itertools.product(*nz):
-                    w = None
-                    for _, v in combo:
-                        w = v if w is None else ((w if w < v else v) if use_min else w * v)
-                    fired.append((tuple(t for t, _ in combo), w))
-            for key, w in fired:
-                hit = get(key)
-                if hit is None:
-                    continue
-                for wr, cons in hit:
-                    wk = w * wr
-                    for Sk, ck in zip(S, cons, strict=True):
-                        for t in ck:
-                            if wk > Sk[t]:
-                                Sk[t] = wk
-            for f, Sk in zip(flat, S, strict=True):
-                f[p] = Sk
-        return res
+        for key, w in fired:
+            hit = get(key)
+            if hit is None:
+                continue
+            for wr, cons in hit:
+                wk = w * wr
+                for Sk, ck in zip(S, cons, strict=True):
+                    for t in ck:
+                        if wk > Sk[t]:
+                            Sk[t] = wk
+        return S
+
+    def eval_point_fired(self, *x) -> tuple:
+        """``(outputs, fired)`` for one point given as real numbers, in plain Python.
+
+        The per-sample path of a controller on any partition and defuzzifier: the same
+        memberships, rules and exact defuzzifier as :meth:`evaluate` (its few-points path),
+        with no array made. ``fired[k]``: some term of output ``k`` has a strength > 0.
+
+        Parameters
+        ----------
+        *x : float
+            One value per input (clipped to its universe when the system clips; NaN raises
+            ValueError).
+        """
+        sysm = self.system
+        if len(x) != len(sysm.inputs):
+            raise TypeError(f"{sysm.name}: expected {len(sysm.inputs)} inputs, got {len(x)}")
+        if not sysm.clip_inputs:
+            outs = self.evaluate(*x)
+            S = self.term_strengths(*x)
+            return tuple(float(o) for o in outs), tuple(bool(Sk.max() > 0) for Sk in S)
+        point = []
+        for v, xv in zip(sysm.inputs, x, strict=True):
+            xv = float(xv)
+            if xv != xv:
+                raise ValueError(f"input {v.name!r} contains NaN")
+            point.append(v.lo if xv < v.lo else (v.hi if xv > v.hi else xv))
+        S = self._point_strengths(tuple(point))
+        return (tuple(self._crisp_small(k, Sk) for k, Sk in enumerate(S)),
+                tuple(max(Sk) > 0.0 for Sk in S))
+
+    def _crisp_small(self, k, row):
+        """The crisp value of output ``k`` for one list of strengths (plain Python)."""
+        terms, lo, hi = self._small[2][k]
+        nofire = float(self.system.no_fire[k])
+        mn = self.system.implication == "min"
+        if self._method in ("mom", "som", "lom"):
+            return self._maximum_exact(terms, row, lo, hi, mn, self._method, nofire)
+        if mn and self._method == "centroid":
+            ov = self._overlaps[k]
+            if ov is None:
+                ov = self._overlaps[k] = _Overlaps(self.outs[k])
+            if ov.ok:
+                return ov.centroid(row, nofire)
+        return self.centroid_exact(terms, row, lo, hi, mn, nofire, self._method == "bisector")
 
     def _centroid_small(self, k, s):
         """:meth:`_centroid_generic` for a few points: per point, the exact centroid of
         ``max_t min(s_t, mu_t)`` (or ``max_t s_t mu_t``) by :meth:`centroid_exact`."""
-        terms, lo, hi = self._small[2][k]
-        nofire = float(self.system.no_fire[k])
-        mn = self.system.implication == "min"
-        flat = s.reshape(-1, s.shape[-1]).tolist()
-        out = [self.centroid_exact(terms, row, lo, hi, mn, nofire) for row in flat]
+        out = [self._crisp_small(k, row) for row in s.reshape(-1, s.shape[-1]).tolist()]
         return np.array(out, dtype=float).reshape(s.shape[:-1])
 
     @staticmethod
-    def centroid_exact(terms, strengths, lo, hi, implication_min=True, no_fire=0.0):
+    def centroid_exact(terms, strengths, lo, hi, implication_min=True, no_fire=0.0,
+                       bisector=False):
         """Exact centroid of an aggregated piecewise-linear output set, in plain Python.
 
         Between consecutive breakpoints of the clipped (or scaled) terms -- their corners,
@@ -404,7 +794,11 @@ class FastMamdani:
             ``min(s, mu)`` (Mamdani) if True, ``s mu`` (Larsen) if False.
         no_fire : float
             The result when the set is empty (no area).
+        bisector : bool
+            Return the bisector of area instead: the point splitting the area in halves,
+            found on the same straight pieces (each a trapezoid: a quadratic to solve).
         """
+        pieces = [] if bisector else None
         live, xs = [], [lo, hi]
         for (a, b, c, d), st in zip(terms, strengths, strict=True):
             if st > 0.0 and d >= lo and a <= hi:
@@ -442,6 +836,8 @@ class FastMamdani:
                 y0, y1 = lines[0]
                 A += 0.5 * du * (y0 + y1)
                 M += du / 6.0 * (y0 * (2.0 * x0 + x1) + y1 * (x0 + 2.0 * x1))
+                if bisector:
+                    pieces.append((x0, du, y0, y1))
                 continue
             # upper envelope of the lines on (x0, x1), in the fraction f of the interval:
             # start on the highest line at x0 (the one ending higher on a tie), and move to
@@ -463,51 +859,75 @@ class FastMamdani:
                 h = u1 - u0
                 A += 0.5 * h * (yf + yg)
                 M += h / 6.0 * (yf * (2.0 * u0 + u1) + yg * (u0 + 2.0 * u1))
+                if bisector:
+                    pieces.append((u0, h, yf, yg))
                 if best is None:
                     break
                 cur, f, yf = best, g, yg
-        return M / A if A > 0.0 else no_fire
+        if not A > 0.0:
+            return no_fire
+        if not bisector:
+            return M / A
+        half, before = 0.5 * A, 0.0
+        for u0, du, y0, y1 in pieces:
+            area = 0.5 * du * (y0 + y1)
+            if before + area >= half and area > 0.0:
+                sub = half - before  # = y0 d + slope d^2 / 2, solved without cancellation
+                slope = (y1 - y0) / du
+                root = math.sqrt(max(y0 * y0 + 2.0 * slope * sub, 0.0))
+                return u0 + 2.0 * sub / (y0 + root)
+            before += area
+        return pieces[-1][0] + pieces[-1][1]  # rounding left the half past the last piece
+
+    @staticmethod
+    def _maximum_exact(terms, strengths, lo, hi, implication_min, method, no_fire):
+        """:meth:`_Intervals.maximum` for one point, in plain Python (mom, som or lom)."""
+        top = max(strengths)
+        if not top > 0.0:
+            return no_fire
+        spans = []
+        for (a, b, c, d), st in zip(terms, strengths, strict=True):
+            if st == top:
+                l, r = (a + top * (b - a), d - top * (d - c)) if implication_min else (b, c)
+                spans.append((l if l > lo else lo, r if r < hi else hi))
+        if method == "som":
+            return min(sp[0] for sp in spans)
+        if method == "lom":
+            return max(sp[1] for sp in spans)
+        spans.sort()
+        L = M = 0.0
+        cur_l, cur_r = spans[0]
+        for l, r in spans[1:] + [(math.inf, math.inf)]:  # merge the overlapping tops
+            if l <= cur_r:
+                cur_r = r if r > cur_r else cur_r
+                continue
+            L += cur_r - cur_l
+            M += (cur_r - cur_l) * 0.5 * (cur_l + cur_r)
+            cur_l, cur_r = l, r
+        if L > 0.0:
+            return M / L
+        pts = sorted({sp[0] for sp in spans})
+        return sum(pts) / len(pts)
 
     def _centroid_generic(self, k, s):
-        o, pairs = self.outs[k], self._pairs[k]
+        """The exact centroid of output ``k`` for strengths ``s`` (..., n_terms), any
+        piecewise-linear partition, vectorised over the leading axes (:class:`_Intervals`)."""
+        return self._generic(k, s, "centroid")
+
+    def _generic(self, k, s, method):
+        """The crisp output of output ``k`` by ``method`` (a :data:`DEFUZZ_EXACT` name) for
+        strengths ``s`` (..., n_terms), vectorised over the leading axes."""
+        env = self._env[k]
         lead = s.shape[:-1]
+        S = s.reshape(-1, s.shape[-1])
         mn = self.system.implication == "min"
-        # line families per term: rise, fall, top (y = alpha u + beta)
-        a, b, c, d = o.a, o.b, o.c, o.d
-        ar = np.where(o.rise, 1.0 / np.where(o.rise, b - a, 1.0), 0.0)
-        af = np.where(o.fall, -1.0 / np.where(o.fall, d - c, 1.0), 0.0)
-        if mn:
-            # clip points where s meets the edges
-            dyn = [a + s * (b - a), d - s * (d - c)]
-            al = np.broadcast_to(np.stack([ar, af, np.zeros_like(ar)], -1), lead + (a.size, 3))
-            be = np.stack([np.broadcast_to(-a * ar, s.shape),
-                           np.broadcast_to(-d * af, s.shape), s], -1)
+        nofire = self.system.no_fire[k]
+        if method in ("mom", "som", "lom"):
+            out = env.maximum(S, mn, method)
         else:
-            dyn = []
-            al = np.stack([s * ar, s * af, s], -1)
-            al = al.copy()
-            al[..., 2] = 0.0
-            be = np.stack([-s * a * ar, -s * d * af, s * np.where((c > b), 1.0, 0.0)], -1)
-        i, j = pairs[:, 0], pairs[:, 1]
-        ai, bi = al[..., i, :, None], be[..., i, :, None]   # (..., P, 3, 1)
-        aj, bj = al[..., j, None, :], be[..., j, None, :]   # (..., P, 1, 3)
-        den = ai - aj
-        ok = np.abs(den) > 1e-300
-        cross = np.where(ok, (bj - bi) / np.where(ok, den, 1.0), o.lo).reshape(lead + (-1,))
-        pts = [np.broadcast_to(self._static[k], lead + self._static[k].shape), cross, *dyn]
-        u = np.sort(np.clip(np.concatenate(pts, axis=-1), o.lo, o.hi), axis=-1)
-        mu = o.mu_exact(u[..., None, :].swapaxes(-1, -2)).swapaxes(-1, -2)  # (..., n, P)
-        if mn:
-            agg = np.minimum(s[..., :, None], mu).max(axis=-2)
-        else:
-            agg = (s[..., :, None] * mu).max(axis=-2)
-        u0, u1 = u[..., :-1], u[..., 1:]
-        y0, y1 = agg[..., :-1], agg[..., 1:]
-        du = u1 - u0
-        A = (0.5 * du * (y0 + y1)).sum(-1)
-        M = (du / 6.0 * (y0 * (2 * u0 + u1) + y1 * (u0 + 2 * u1))).sum(-1)
-        fired = A > 0
-        return np.where(fired, M / np.where(fired, A, 1.0), self.system.no_fire[k])
+            out = env.centroid_or_bisector(S, mn, method == "bisector")
+        out = np.where(np.isnan(out), nofire, out)
+        return out.reshape(lead)
 
     def evaluate(self, *x) -> tuple:
         """Crisp outputs, one array per output (exact centroid; no-fire -> system.no_fire).
@@ -539,7 +959,8 @@ class FastMamdani:
 
     def _prep_scalar(self):
         self._scalar = None
-        if self._cells is None or any(r is None for r in self._ruspini):
+        if (self._method != "centroid" or self._cells is None
+                or any(r is None for r in self._ruspini)):
             return
         rus, tables, _, use_min = self._cells
         ins = [(pl.b.tolist(), float(pl.lo), float(pl.hi), v.name)
