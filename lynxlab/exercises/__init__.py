@@ -27,7 +27,7 @@ from . import (
     chapter7_dynamics,
     chapter7_future,
 )
-from .checks import Exercise, Result, judge, publish
+from .checks import Exercise, Result, publish
 from .mode import current_mode, current_student, remember, set_mode, set_student, start_session
 from .recording import record
 
@@ -87,15 +87,14 @@ def check(exercise_id: str, answer) -> Result:
         return Result(exercise_id, "unknown id", f"no exercise {exercise_id!r} in the catalog "
                       f"(ids look like 'ex-3-1-1')")
     # imported here: variants reads the package's CATALOG (an import cycle at the top)
-    from .variants import expected_shape, reference_for
+    from .variants import expected_shape, judge_for
 
     student = current_student()
     if current_mode() == "assessment":
         result = record(ex, answer, None if answer is None else
                         expected_shape(exercise_id, student))
     else:
-        result = judge(ex, answer, None if answer is None else
-                       reference_for(exercise_id, student))
+        result = judge_for(exercise_id, answer, student)
     publish(result)
     remember(result)
     return result

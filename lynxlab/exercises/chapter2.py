@@ -7,6 +7,7 @@ Every reference answer is computed by lynxlab from the thesis data (``lynxlab.th
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -16,15 +17,27 @@ from ..kinematics import LYNX6, pose_error
 from ..motor import THESIS_MOTOR
 from .checks import gear_factor, rubric, section, spec_message
 
-__all__ = ["EXERCISES", "reach_out", "no_load_speed", "load_speed_loss"]
+__all__ = ["EXERCISES", "reach_out", "no_load_speed", "load_speed_loss", "tool_point",
+           "reach_radius", "rod_length", "time_constants", "s1_coefficient"]
 
 _DIR = "book/02_kinematics_and_modelling/"
 Q_HOME = readonly(np.radians(thesis.HOME_DEG))
 Q_GOAL = readonly(np.radians(thesis.DESIRED_DEG))
 
 
-def _t_goal() -> np.ndarray:
-    return LYNX6.fk(Q_GOAL)
+def _t_goal(q_deg=None) -> np.ndarray:
+    return LYNX6.fk(Q_GOAL if q_deg is None else np.radians(np.asarray(q_deg, dtype=float)))
+
+
+def tool_point(q1_deg: float = 0.0) -> np.ndarray:
+    """The tool point of H_5^0 at home with the base turned by ``q1_deg`` (ex-2-1-1), in m.
+
+    Parameters
+    ----------
+    q1_deg : float
+        The base angle in degrees (the other joints at zero; default home).
+    """
+    return LYNX6.fk(np.radians([float(q1_deg), 0.0, 0.0, 0.0, 0.0]))[:3, 3]
 
 
 def reach_out(q_deg=tuple(thesis.DESIRED_DEG)) -> float:
@@ -44,7 +57,7 @@ def reach_out(q_deg=tuple(thesis.DESIRED_DEG)) -> float:
 _s = section(_DIR + "01_dh_and_forward_kinematics.ipynb")
 _S21 = (
     _s("ex-2-1-1", "The tool point at home, by hand", "computation", "value",
-       lambda: LYNX6.fk(Q_HOME)[:3, 3], unit="m", rtol=1e-3, atol=1e-4),
+       tool_point, unit="m", rtol=1e-3, atol=1e-4),
     _s("ex-2-1-2", "How far the desired pose reaches out", "computation", "value",
        reach_out, unit="m", rtol=1e-3),
     _s("ex-2-1-3", "Eq. 2.7 from the four elementary motions", "derivation", "rubric",
@@ -61,13 +74,13 @@ _S21 = (
 _s = section(_DIR + "02_inverse_kinematics.ipynb")
 
 
-def _accept_branch(answer) -> tuple:
+def _accept_branch(answer, q_deg=None) -> tuple:
     q = np.asarray(answer, dtype=float)
     if q.shape != (5,):
         return False, f"expected five joint angles in rad, shape (5,), got shape {q.shape}"
     if not np.all(np.isfinite(q)):
         return False, "the answer contains NaN or inf"
-    T = _t_goal()
+    T = _t_goal(q_deg)
     dp, dr = (float(x) for x in pose_error(LYNX6.fk(q), T))
     inside = bool(LYNX6.within_limits(q))
     if not (dp < 1e-6 and dr < 1e-6):
@@ -84,18 +97,20 @@ def _accept_branch(answer) -> tuple:
                         "reach the desired pose inside the joint limits")
 
 
-def _theta234() -> float:
-    """theta_234 from [A1]^-1 H (the page's closed form) on the thesis's branch theta1 + pi."""
-    T = _t_goal()
+def _theta234(q_deg=None) -> float:
+    """theta_234 from [A1]^-1 H (the page's closed form) on the thesis's branch theta1 + pi,
+    for the pose of the angles ``q_deg`` (default the desired pose)."""
+    T = _t_goal(q_deg)
     M = np.linalg.inv(LYNX6.links[0].A(math.atan2(T[1, 3], T[0, 3]) + math.pi)) @ T
     return float(math.atan2(-M[0, 2], M[1, 2]))
 
 
-def _allowed_branch() -> np.ndarray:
-    """The branch inside the limits nearest to the thesis's angles."""
-    B = LYNX6.ik_branches(_t_goal())
+def _allowed_branch(q_deg=None) -> np.ndarray:
+    """The branch inside the limits nearest to the angles of the pose (default the thesis's)."""
+    q0 = Q_GOAL if q_deg is None else np.radians(np.asarray(q_deg, dtype=float))
+    B = LYNX6.ik_branches(_t_goal(q_deg))
     B = B[LYNX6.within_limits(B)]
-    return B[np.argmin(np.abs(B - Q_GOAL).max(axis=1))]
+    return B[np.argmin(np.abs(B - q0).max(axis=1))]
 
 
 _S22 = (
@@ -119,7 +134,32 @@ _S22 = (
 _s = section(_DIR + "03_workspace_and_jacobian.ipynb")
 
 
-def _largest_joint_speed(q3: float) -> float:
+def reach_radius(a2: float = LYNX6.a2, a3: float = LYNX6.a3) -> float:
+    """Radius a2 + a3 + sqrt(a4^2 + d5^2) of the reach sphere, in m (ex-2-3-1).
+
+    Parameters
+    ----------
+    a2, a3 : float
+        The upper-arm and forearm lengths in m (default the DH table's).
+    """
+    return float(a2 + a3 + math.hypot(LYNX6.a4, LYNX6.d5))
+
+
+def rod_length(a2: float = LYNX6.a2, a3: float = LYNX6.a3) -> float:
+    """Sum of all |a_i| + |d_i| of the DH table with ``a2``, ``a3`` in place of the arm's, in
+    m (ex-2-4-1).
+
+    Parameters
+    ----------
+    a2, a3 : float
+        The upper-arm and forearm lengths in m (default the DH table's).
+    """
+    total = float(sum(abs(lk.a) + abs(lk.d) for lk in LYNX6.links))
+    return total - abs(LYNX6.a2) - abs(LYNX6.a3) + abs(a2) + abs(a3)
+
+
+def _largest_joint_speed(q3_deg: float = 10.0) -> float:
+    q3 = math.radians(q3_deg)
     q = np.array([0.0, -q3 / 2, q3, -q3 / 2, 0.0])
     twist = np.array([0.01, 0.0, 0.0, 0.0, 0.0, 0.0])
     qdot, *_ = np.linalg.lstsq(LYNX6.jacobian(q), twist, rcond=None)
@@ -128,9 +168,9 @@ def _largest_joint_speed(q3: float) -> float:
 
 _S23 = (
     _s("ex-2-3-1", "The radius of the reach sphere", "computation", "value",
-       lambda: LYNX6.a2 + LYNX6.a3 + math.hypot(LYNX6.a4, LYNX6.d5), unit="m", rtol=1e-3),
+       reach_radius, unit="m", rtol=1e-3),
     _s("ex-2-3-2", "Joint speed near the straight elbow", "computation", "value",
-       lambda: _largest_joint_speed(math.radians(10.0)), unit="rad/s", rtol=1e-3),
+       _largest_joint_speed, unit="rad/s", rtol=1e-3),
     _s("ex-2-3-3", "Reading the manipulability formula", "derivation", "rubric",
        rubric("Starts from w = a2 a3 |sin θ3| sqrt(X² + sin²θ234) (the page's formula, checked "
               "against the numeric Jacobian).",
@@ -153,7 +193,7 @@ def _first_violating_joint() -> int:
 
 _S24 = (
     _s("ex-2-4-1", "Total length of the rods", "computation", "value",
-       lambda: float(sum(abs(lk.a) + abs(lk.d) for lk in LYNX6.links)), unit="m", rtol=1e-3),
+       rod_length, unit="m", rtol=1e-3),
     _s("ex-2-4-2", "Which joint is beyond its limit", "interpretation", "integer",
        _first_violating_joint),
 )
@@ -182,6 +222,40 @@ def no_load_speed(Ra: float = _m.Ra, Kt: float = _m.Kt) -> float:
     return Kt / _q0(Ra, Kt)
 
 
+def _motor(Ra: float, Kt: float):
+    return replace(_m, Ra=float(Ra), Kt=float(Kt), Kb=float(Kt))
+
+
+def s1_coefficient(Ra: float = _m.Ra, Kt: float = _m.Kt) -> float:
+    """The s^1 coefficient (Ra Bm + Kt Kb)/(Jm La) of eq. 2.28's monic denominator, in 1/s^2,
+    for ``Ra`` and ``Kt`` (``Kb = Kt``; the rest Table 2.2's) (ex-2-5-1).
+
+    Parameters
+    ----------
+    Ra : float
+        Armature resistance in ohm.
+    Kt : float
+        Torque constant in N m/A.
+    """
+    num, den = _motor(Ra, Kt).position_coeffs()
+    return float(den[2] / den[0])
+
+
+def time_constants(Ra: float = _m.Ra, Kt: float = _m.Kt) -> np.ndarray:
+    """[electrical, mechanical] time constants 1/|p3|, 1/|p2| in s, for ``Ra`` and ``Kt``
+    (``Kb = Kt``; the rest Table 2.2's) (ex-2-5-3).
+
+    Parameters
+    ----------
+    Ra : float
+        Armature resistance in ohm.
+    Kt : float
+        Torque constant in N m/A.
+    """
+    p = _motor(Ra, Kt).poles()
+    return np.array([1 / abs(p[2].real), 1 / abs(p[1].real)])
+
+
 def load_speed_loss(d: float = _D_LOAD) -> float:
     """Speed lost to a constant load torque ``d``, ``Ra |d| / (gr Q(0))``, in rad/s (ex-2-5-4).
 
@@ -195,13 +269,11 @@ def load_speed_loss(d: float = _D_LOAD) -> float:
 
 _S25 = (
     _s("ex-2-5-1", "The s¹ coefficient of eq. 2.28, derived", "derivation", "value",
-       lambda: float(_m.position_coeffs()[1][2] / _m.position_coeffs()[1][0]),
-       unit="1/s²", rtol=1e-4),
+       s1_coefficient, unit="1/s²", rtol=1e-4),
     _s("ex-2-5-2", "No-load speed per volt", "derivation", "value",
        no_load_speed, unit="rad/(V s)", rtol=1e-4),
     _s("ex-2-5-3", "Electrical and mechanical time constants", "computation", "value",
-       lambda: np.array([1 / abs(_m.poles()[2].real), 1 / abs(_m.poles()[1].real)]),
-       unit="s", rtol=1e-3),
+       time_constants, unit="s", rtol=1e-3),
     _s("ex-2-5-4", "Speed lost to a load torque", "derivation", "value",
        load_speed_loss, unit="rad/s", rtol=1e-3,
        factors=gear_factor(_m)),

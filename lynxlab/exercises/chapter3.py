@@ -19,10 +19,11 @@ from ..pid import PID, ParallelPID
 from ..tuning import ziegler_nichols_reaction, ziegler_nichols_ultimate
 from ..viz.pid_tuner import default_settings
 from ..viz.pid_tuner import evaluate as evaluate_pid_tuner
-from .checks import gear_factor, rubric, section, spec_message
+from .checks import band_message, gear_factor, rubric, section
 from .runs import pid_metrics
 
-__all__ = ["EXERCISES", "PID_SPEC", "p_load_error", "compensator_gain"]
+__all__ = ["EXERCISES", "PID_SPEC", "pid_step_metrics", "p_load_error", "compensator_gain",
+           "ideal_times", "ultimate", "reaction_kp"]
 
 _DIR = "book/03_pid_control/"
 _m = THESIS_MOTOR
@@ -39,8 +40,18 @@ def _gains() -> tuple:
 _s = section(_DIR + "01_pid_structure_and_forms.ipynb")
 
 
-def _ideal_times():
-    ide = ParallelPID(*_gains()).to_ideal()
+def ideal_times(Kp: float | None = None, Ki: float | None = None,
+                Kd: float | None = None) -> list:
+    """[Ti, Td] in s of the ideal form of the parallel gains (ex-3-1-2; default the page's
+    ``par``, the course's gains).
+
+    Parameters
+    ----------
+    Kp, Ki, Kd : float, optional
+        The parallel gains in V/rad, V/(rad s), V s/rad.
+    """
+    g = _gains()
+    ide = ParallelPID(*(g[i] if v is None else v for i, v in enumerate((Kp, Ki, Kd)))).to_ideal()
     return [ide.Ti, ide.Td]
 
 
@@ -73,7 +84,7 @@ _S31 = (
     _s("ex-3-1-1", "The load error of P control", "derivation", "value",
        p_load_error, unit="rad", rtol=2e-3, factors=gear_factor(_m)),
     _s("ex-3-1-2", "From the parallel to the ideal form", "computation", "value",
-       _ideal_times, unit="s", rtol=1e-4),
+       ideal_times, unit="s", rtol=1e-4),
     _s("ex-3-1-3", "Why the integral removes the load error", "interpretation", "rubric",
        rubric("States the steady state of the P loop: the motor must produce a torque that "
               "balances |d|, which needs a current, which needs a voltage Kp e: so e ≠ 0.",
@@ -87,18 +98,43 @@ _S31 = (
 _s = section(_DIR + "02_tuning_methods.ipynb")
 
 
-@functools.cache
-def _zn():
-    return ziegler_nichols_ultimate(_m.tf())
+@functools.lru_cache(maxsize=256)
+def ultimate(Ra: float = _m.Ra, Kt: float = _m.Kt):
+    """The Ziegler-Nichols ultimate gain and period of the motor with ``Ra``, ``Kt``
+    (``Kb = Kt``; the rest Table 2.2's) under P control (ex-3-2-1, ex-3-2-2).
+
+    Parameters
+    ----------
+    Ra : float
+        Armature resistance in ohm.
+    Kt : float
+        Torque constant in N m/A.
+    """
+    return ziegler_nichols_ultimate(replace(_m, Ra=float(Ra), Kt=float(Kt), Kb=float(Kt)).tf())
+
+
+def reaction_kp(Ra: float = _m.Ra, Kt: float = _m.Kt) -> float:
+    """Ziegler-Nichols Kp = 1.2/a from the reaction curve of the motor with ``Ra``, ``Kt``
+    (``Kb = Kt``), in V/rad (ex-3-2-3).
+
+    Parameters
+    ----------
+    Ra : float
+        Armature resistance in ohm.
+    Kt : float
+        Torque constant in N m/A.
+    """
+    motor = replace(_m, Ra=float(Ra), Kt=float(Kt), Kb=float(Kt))
+    return float(ziegler_nichols_reaction(motor.tf()).Kp)
 
 
 _S32 = (
     _s("ex-3-2-1", "The ultimate gain by Routh-Hurwitz", "derivation", "value",
-       lambda: float(_zn().Kcr), unit="V/rad", rtol=1e-3),
+       lambda **kw: float(ultimate(**kw).Kcr), unit="V/rad", rtol=1e-3),
     _s("ex-3-2-2", "The ultimate period", "computation", "value",
-       lambda: float(_zn().Pcr), unit="s", rtol=1e-3),
+       lambda **kw: float(ultimate(**kw).Pcr), unit="s", rtol=1e-3),
     _s("ex-3-2-3", "Ziegler-Nichols from the reaction curve", "computation", "value",
-       lambda: float(ziegler_nichols_reaction(_m.tf()).Kp), unit="V/rad", rtol=1e-2),
+       reaction_kp, unit="V/rad", rtol=1e-2),
     _s("ex-3-2-4", "What the comparison table says", "interpretation", "rubric",
        rubric("Ranks the stable designs by overshoot and rise time, quoting the table.",
               "Explains why a rule made for a process with a lag and a dead time (reaction "
@@ -165,28 +201,43 @@ _S34 = (
 # --- 3.5 live PID tuner --------------------------------------------------------------------
 _s = section(_DIR + "05_live_pid_tuner.ipynb")
 
-#: The design specification of ex-3-5-1 (overshoot in %, rise time in s).
-PID_SPEC = frozen_mapping({"overshoot_pct": 5.0, "rise_time": 0.04})
+#: The page's design specification of ex-3-5-1: overshoot in [0, 5] %, rise time in
+#: [0, 0.04] s (a student's copy gets a band of its own, :mod:`lynxlab.exercises.variants`).
+PID_SPEC = frozen_mapping({"overshoot_pct": (0.0, 5.0), "rise_time": (0.0, 0.04)})
 
 
-def _accept_pid(answer) -> tuple:
+def pid_step_metrics(gains) -> object:
+    """The tuner's step metrics (target 120°, no voltage limit) for ``gains`` = (Kp, Ki, Kd),
+    or None for an unstable loop.
+
+    Parameters
+    ----------
+    gains : array_like, shape (3,)
+        In V/rad, V/(rad s), V s/rad.
+    """
+    g = real_array("gains", gains)
+    r = evaluate_pid_tuner(replace(default_settings(), Kp=g[0], Ki=g[1], Kd=g[2]))
+    return r.metrics if r.stable else None
+
+
+def _accept_pid(answer, overshoot_pct=PID_SPEC["overshoot_pct"],
+                rise_time=PID_SPEC["rise_time"], design=None) -> tuple:
     g = real_array("answer", answer)
     if g.shape != (3,):
         return False, f"expected (Kp, Ki, Kd), shape (3,), got shape {g.shape}"
     if g.min() < 0:
         return False, "the gains must be >= 0"
-    r = evaluate_pid_tuner(replace(default_settings(), Kp=g[0], Ki=g[1], Kd=g[2]))
-    if not r.stable:
+    m = pid_step_metrics(g)
+    if m is None:
         return False, "this loop is unstable"
-    m = r.metrics
-    ok = (m.overshoot_pct <= PID_SPEC["overshoot_pct"] and m.rise_time <= PID_SPEC["rise_time"])
-    return spec_message(ok, f"overshoot {m.overshoot_pct:.2f} %, rise time {m.rise_time:.3f} s",
-                        f"overshoot <= {PID_SPEC['overshoot_pct']:g} %, rise time <= "
-                        f"{PID_SPEC['rise_time']:g} s")
+    return band_message(m, {"overshoot_pct": overshoot_pct, "rise_time": rise_time})
 
 
-def _pid_design():
-    """More derivative action until the spec is met (the search a student would do)."""
+def _pid_design(overshoot_pct=None, rise_time=None, design=None):
+    """More derivative action until the page's spec is met (the search a student would do);
+    a student's band comes with the design it was drawn around (``design``)."""
+    if design is not None:
+        return list(design)
     Kp, Ki, Kd = _gains()
     for factor in (1.25, 1.5, 2.0, 2.5, 3.0):
         design = [Kp, Ki, factor * Kd]
@@ -196,7 +247,7 @@ def _pid_design():
 
 
 _S35 = (
-    _s("ex-3-5-1", "Meet a 5 % overshoot spec", "design", "design", _pid_design,
+    _s("ex-3-5-1", "Meet an overshoot and rise-time band", "design", "design", _pid_design,
        unit="(V/rad, V/(rad s), V s/rad)", accept=_accept_pid),
     _s("ex-3-5-2", "What a voltage limit does to the design", "interpretation", "rubric",
        rubric("Observes that with a 12 V limit the first part of the step saturates, so the "

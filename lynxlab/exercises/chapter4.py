@@ -18,9 +18,10 @@ from ..fuzzy.flc import no_fire_cells, thesis_flc_system
 from ..fuzzy.pid_structures import rule_counts
 from ..viz.flc_tuner import FLCSettings
 from ..viz.flc_tuner import evaluate as evaluate_flc_tuner
-from .checks import rubric, section, spec_message
+from .checks import band_message, rubric, section
 
-__all__ = ["EXERCISES", "FLC_SPEC", "no_fire_share", "fuzzify_temperature"]
+__all__ = ["EXERCISES", "FLC_SPEC", "no_fire_share", "fuzzify_temperature", "flc_step_metrics",
+           "cold_and_warm_peak", "rule_count"]
 
 _DIR = "book/04_fuzzy_logic_control/"
 
@@ -28,10 +29,11 @@ _DIR = "book/04_fuzzy_logic_control/"
 _s = section(_DIR + "01_sets_and_operations.ipynb")
 
 
-def _temperature() -> Variable:
-    """The page's linguistic variable (°C), rebuilt here from the same definition."""
+def _temperature(cold_shoulder: float = 10.0) -> Variable:
+    """The page's linguistic variable (°C), rebuilt here from the same definition (the cold
+    set's shoulder at ``cold_shoulder`` °C; the page's is 10)."""
     return Variable("temperature", 0.0, 50.0, (
-        Term("cold", "trapmf", (0, 0, 10, 25)),
+        Term("cold", "trapmf", (0, 0, float(cold_shoulder), 25)),
         Term("warm", "trimf", (10, 25, 40)),
         Term("hot", "trapmf", (25, 40, 50, 50)),
     ))
@@ -48,9 +50,17 @@ def fuzzify_temperature(T: float = 18.0) -> np.ndarray:
     return _temperature().fuzzify(T)
 
 
-def _cold_and_warm_peak():
+def cold_and_warm_peak(b: float = 10.0) -> list:
+    """[height, temperature in °C] of the largest "cold AND warm" (min), with the cold set's
+    shoulder at ``b`` °C (ex-4-1-2; the page's 10 °C).
+
+    Parameters
+    ----------
+    b : float
+        The temperature in °C up to which "cold" is fully true, in (0, 25).
+    """
     x = np.linspace(0, 50, 5001)
-    t = _temperature()
+    t = _temperature(real_scalar("b", b))
     both = sets.intersection(t["cold"](x), t["warm"](x))
     return [float(sets.height(both)), float(x[np.argmax(both)])]
 
@@ -59,7 +69,7 @@ _S41 = (
     _s("ex-4-1-1", "Fuzzify a temperature by hand", "computation", "value",
        fuzzify_temperature, unit="", atol=2e-3, rtol=0.0, digits=2),
     _s("ex-4-1-2", "Where 'cold and warm' is strongest", "derivation", "value",
-       _cold_and_warm_peak, unit="(membership, °C)", atol=0.02, rtol=0.0),
+       cold_and_warm_peak, unit="(membership, °C)", atol=0.02, rtol=0.0),
     _s("ex-4-1-3", "Product below min, and De Morgan", "derivation", "rubric",
        rubric("For a, b in [0, 1]: ab <= min(a, b) because ab <= a·1 and ab <= 1·b.",
               "Hence R_prod <= R_min pointwise: the product relation is a subset of the min "
@@ -123,7 +133,7 @@ _S43 = (
     _s("ex-4-3-1", "Empty cells of Table C.2", "computation", "integer",
        lambda: len(no_fire_cells())),
     _s("ex-4-3-2", "How much of the plane is rule-free", "computation", "value",
-       lambda: no_fire_share(1.0), unit="(fraction)", atol=2e-3, rtol=0.0),
+       no_fire_share, unit="(fraction)", atol=2e-3, rtol=0.0),
     _s("ex-4-3-3", "Shrink the no-fire region to nothing", "design", "value",
        _smallest_overlap, unit="(peak spacings)", rtol=0.02),
 )
@@ -137,10 +147,21 @@ def _rules(key_start: str, n: int) -> int:
     return int(next(v[0] for k, v in counts.items() if k.startswith(key_start)))
 
 
+def rule_count(n: int = 7) -> np.ndarray:
+    """[coupled, decoupled] rule counts of a three-input fuzzy PID with ``n`` terms per input
+    (ex-4-4-1; the page's 7).
+
+    Parameters
+    ----------
+    n : int
+        Terms per input.
+    """
+    return np.array([_rules("three inputs, coupled", n), _rules("three inputs, decoupled", n)])
+
+
 _S44 = (
     _s("ex-4-4-1", "Rules of the coupled and decoupled structures", "computation", "integer",
-       lambda: np.array([_rules("three inputs, coupled", 7),
-                         _rules("three inputs, decoupled", 7)])),
+       rule_count),
     _s("ex-4-4-2", "Which structure rejects a load", "interpretation", "rubric",
        rubric("Explains that a fuzzy PD maps (e, de) to a voltage with u = 0 at e = de = 0, "
               "so holding a load needs a non-zero steady error.",
@@ -153,25 +174,36 @@ _S44 = (
 # --- 4.5 the live FLC tuner ----------------------------------------------------------------
 _s = section(_DIR + "05_live_tuner.ipynb")
 
-#: The design specification of ex-4-5-1 (joint 1, home to 120°).
-FLC_SPEC = frozen_mapping({"overshoot_pct": 5.0, "rise_time": 0.05})
+#: The page's design specification of ex-4-5-1 (joint 1, home to 120°): overshoot in
+#: [0, 5] %, rise time in [0, 0.05] s (a student's copy gets a band of its own).
+FLC_SPEC = frozen_mapping({"overshoot_pct": (0.0, 5.0), "rise_time": (0.0, 0.05)})
 
 
-@functools.lru_cache(maxsize=64)
-def _flc_metrics(k_u: float):
-    return evaluate_flc_tuner(replace(FLCSettings(), k_u=k_u)).metrics
+@functools.lru_cache(maxsize=256)
+def flc_step_metrics(k_u: float):
+    """The FLC tuner's step metrics (its defaults: joint 1, seven terms, overlap 1) with the
+    output scale ``k_u`` (V).
+
+    Parameters
+    ----------
+    k_u : float
+        The output scale in V, > 0.
+    """
+    return evaluate_flc_tuner(replace(FLCSettings(), k_u=real_scalar("k_u", k_u,
+                                                                      positive=True))).metrics
 
 
-def _accept_ku(answer) -> tuple:
-    m = _flc_metrics(real_scalar("answer (k_u)", answer, positive=True))
-    ok = m.overshoot_pct <= FLC_SPEC["overshoot_pct"] and m.rise_time <= FLC_SPEC["rise_time"]
-    return spec_message(ok, f"overshoot {m.overshoot_pct:.2f} %, rise time {m.rise_time:.3f} s",
-                        f"overshoot <= {FLC_SPEC['overshoot_pct']:g} %, rise time <= "
-                        f"{FLC_SPEC['rise_time']:g} s")
+def _accept_ku(answer, overshoot_pct=FLC_SPEC["overshoot_pct"],
+               rise_time=FLC_SPEC["rise_time"], design=None) -> tuple:
+    m = flc_step_metrics(real_scalar("answer (k_u)", answer, positive=True))
+    return band_message(m, {"overshoot_pct": overshoot_pct, "rise_time": rise_time})
 
 
-def _ku_design() -> float:
-    """Scale the default k_u down in 10 % steps until the spec is met."""
+def _ku_design(overshoot_pct=None, rise_time=None, design=None) -> float:
+    """Scale the default k_u down in 10 % steps until the page's spec is met; a student's
+    band comes with the design it was drawn around (``design``)."""
+    if design is not None:
+        return float(design)
     k_u = FLCSettings().k_u
     for _ in range(20):
         if _accept_ku(k_u)[0]:
@@ -181,7 +213,7 @@ def _ku_design() -> float:
 
 
 _S45 = (
-    _s("ex-4-5-1", "An output scale for a 5 % overshoot", "design", "design", _ku_design,
+    _s("ex-4-5-1", "An output scale for an overshoot band", "design", "design", _ku_design,
        unit="V", accept=_accept_ku),
     _s("ex-4-5-2", "Five terms or seven", "interpretation", "rubric",
        rubric("Compares the 5- and 7-term surfaces: fewer terms give a coarser, more "

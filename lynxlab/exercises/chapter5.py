@@ -17,9 +17,10 @@ from ..metrics import step_metrics
 from ..motor import LYNX6_MOTORS, MOTOR5
 from ..results import fsc_ranges
 from ..supervisory import FuzzySupervisor, FuzzySupervisoryPID, SupervisorError
-from .checks import rubric, section, spec_message
+from .checks import band_message, rubric, section
 
-__all__ = ["EXERCISES", "FSC_SPEC", "fsc_step", "kp_joint1"]
+__all__ = ["EXERCISES", "FSC_SPEC", "fsc_step", "kp_joint1", "supervisor_outputs",
+           "s_centroid", "ranges_around"]
 
 _DIR = "book/05_fuzzy_supervisory_control/"
 
@@ -27,15 +28,35 @@ _DIR = "book/05_fuzzy_supervisory_control/"
 _s = section(_DIR + "01_structure_and_rules.ipynb")
 
 
-def _outputs_at(e: float, de: float) -> np.ndarray:
+def supervisor_outputs(e: float = 1.0, de: float = 0.0) -> np.ndarray:
+    """[K'p, K'i, K'd] of the supervisor (rescaled) at the normalised error ``e`` and
+    change of error ``de`` (ex-5-1-1 at (0, 0); ex-5-1-2, the page's (1, 0)).
+
+    Parameters
+    ----------
+    e, de : float
+        In [-1, 1].
+    """
     return np.array([float(v) for v in FuzzySupervisor().evaluate(e, de)])
+
+
+def s_centroid(slope: float = 15.0) -> float:
+    """The centroid of K'p when only S fires, without rescaling, for the sigmoid
+    1/(1 + exp(slope (x - 0.5))) on [0, 1] (ex-5-2-1; the page's slope 15).
+
+    Parameters
+    ----------
+    slope : float
+        The sigmoid's slope, > 0.
+    """
+    return float(FuzzySupervisor(rescale=False, slope=slope).raw_bounds["Kp"][0])
 
 
 _S51 = (
     _s("ex-5-1-1", "The supervisor at rest", "derivation", "value",
-       lambda: _outputs_at(0.0, 0.0), unit="", atol=2e-3, rtol=0.0),
+       lambda: supervisor_outputs(0.0, 0.0), unit="", atol=2e-3, rtol=0.0),
     _s("ex-5-1-2", "The supervisor far from the target", "computation", "value",
-       lambda: _outputs_at(1.0, 0.0), unit="", atol=2e-3, rtol=0.0),
+       supervisor_outputs, unit="", atol=2e-3, rtol=0.0),
     _s("ex-5-1-3", "Reading the rule tables", "interpretation", "rubric",
        rubric("Describes the pattern of the K'p table: big far from the target (large |e|), "
               "small near it, and why (fast approach, then no overshoot).",
@@ -63,7 +84,7 @@ def kp_joint1(k_prime: float = 0.25) -> float:
 
 _S52 = (
     _s("ex-5-2-1", "The centroid of S alone", "derivation", "value",
-       lambda: float(FuzzySupervisor(rescale=False).raw_bounds["Kp"][0]), unit="",
+       s_centroid, unit="",
        atol=2e-3, rtol=0.0),
     _s("ex-5-2-2", "From K'p to Kp (eq. 5.3)", "computation", "value",
        kp_joint1, unit="V/rad", rtol=1e-3),
@@ -79,8 +100,9 @@ _S52 = (
 # --- 5.3 the live supervisor tuner ---------------------------------------------------------
 _s = section(_DIR + "03_live_tuner.ipynb")
 
-#: The design specification of ex-5-3-1 (motor 5, 1 rad step, no load).
-FSC_SPEC = frozen_mapping({"overshoot_pct": 5.0, "rise_time": 0.45})
+#: The page's design specification of ex-5-3-1 (motor 5, 1 rad step, no load): overshoot in
+#: [0, 5] %, rise time in [0, 0.45] s (a student's copy gets a band of its own).
+FSC_SPEC = frozen_mapping({"overshoot_pct": (0.0, 5.0), "rise_time": (0.0, 0.45)})
 
 
 def fsc_step(ranges) -> object:
@@ -109,16 +131,13 @@ def _fsc_step(r: tuple):
     return step_metrics(res.t, res.theta[:, 0], 1.0, stable=res.stable, reason=res.reason)
 
 
-def _accept_ranges(answer) -> tuple:
+def _accept_ranges(answer, overshoot_pct=FSC_SPEC["overshoot_pct"],
+                   rise_time=FSC_SPEC["rise_time"], design=None) -> tuple:
     try:
         m = fsc_step(answer)
     except SupervisorError as exc:
         return False, f"these ranges are not allowed: {exc}"
-    ok = (bool(np.isfinite(m.overshoot_pct)) and m.overshoot_pct <= FSC_SPEC["overshoot_pct"]
-          and m.rise_time <= FSC_SPEC["rise_time"])
-    return spec_message(ok, f"overshoot {m.overshoot_pct:.2f} %, rise time {m.rise_time:.3f} s",
-                        f"overshoot <= {FSC_SPEC['overshoot_pct']:g} %, rise time <= "
-                        f"{FSC_SPEC['rise_time']:g} s")
+    return band_message(m, {"overshoot_pct": overshoot_pct, "rise_time": rise_time})
 
 
 @functools.cache
@@ -127,8 +146,28 @@ def _course_gains() -> tuple:
     return float(g.Kp[0]), float(g.Ki[0]), float(g.Kd[0])
 
 
-def _ranges_design() -> np.ndarray:
-    """Ranges around the course's gains, Ki range from 0, Kd range moved up step by step."""
+def ranges_around(kp_scale: float, kd_shift: float) -> np.ndarray:
+    """Ranges around the course's motor-5 gains: Kp in [0.8, 1.2] ``kp_scale`` Kp, Ki in
+    [0, Ki], Kd in [c, c + 1] Kd with ``c = kd_shift``.
+
+    Parameters
+    ----------
+    kp_scale : float
+        Scale of the Kp range, > 0.
+    kd_shift : float
+        Lower end of the Kd range in units of the course's Kd, >= 0.
+    """
+    Kp, Ki, Kd = _course_gains()
+    c = float(kd_shift)
+    return np.array([[0.8 * kp_scale * Kp, 1.2 * kp_scale * Kp], [0.0, Ki],
+                     [c * Kd, (c + 1.0) * Kd]])
+
+
+def _ranges_design(overshoot_pct=None, rise_time=None, design=None) -> np.ndarray:
+    """Ranges around the course's gains, Ki range from 0, Kd range moved up step by step
+    (the page's spec); a student's band comes with the design it was drawn around."""
+    if design is not None:
+        return np.asarray(design, dtype=float)
     Kp, Ki, Kd = _course_gains()
     for c in (1.5, 2.0, 3.0):
         design = np.array([[0.8 * Kp, 1.2 * Kp], [0.0, Ki], [c * Kd, (c + 1.0) * Kd]])
@@ -138,7 +177,7 @@ def _ranges_design() -> np.ndarray:
 
 
 _S53 = (
-    _s("ex-5-3-1", "Tune the supervisor's ranges to a 5 % overshoot", "design", "design",
+    _s("ex-5-3-1", "Tune the supervisor's ranges to a band", "design", "design",
        _ranges_design, unit="(V/rad, V/(rad s), V s/rad)", accept=_accept_ranges),
     _s("ex-5-3-2", "What the tuner's knobs do", "interpretation", "rubric",
        rubric("Describes what a wider spread does: the supervisor can move each gain further "

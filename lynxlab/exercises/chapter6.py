@@ -19,7 +19,7 @@ from ..results.case_study import scaled_load_deviation
 from .checks import rubric, section
 from .runs import case_study, flc_metrics, motor5_study, pid_metrics
 
-__all__ = ["EXERCISES"]
+__all__ = ["EXERCISES", "wrist_deviation", "thesis_torque"]
 
 _DIR = "book/06_results/"
 _TORQUE = -0.01  # N m, the page's load step
@@ -41,12 +41,35 @@ def _deviations() -> tuple:
     return tuple(float(d) for d in dev), tuple(float(d) for d in dev_ff)
 
 
+def wrist_deviation(d: float = _TORQUE) -> float:
+    """The wrist roll's largest deviation without feedforward under the load step ``d``, in
+    rad, by linearity from the page's -0.01 N m run (ex-6-1-1).
+
+    Parameters
+    ----------
+    d : float
+        The load torque in N m.
+    """
+    return math.radians(_deviations()[0][4]) * abs(d) / abs(_TORQUE)
+
+
+def thesis_torque(dev_deg: float = thesis.CH6_DISTURBANCE["theta1_without_ff_deg"]) -> float:
+    """The load torque (magnitude, N m) that gives a theta1 deviation of ``dev_deg`` degrees
+    without feedforward in our loop, by linearity (ex-6-1-2; the page's: the thesis's).
+
+    Parameters
+    ----------
+    dev_deg : float
+        The deviation in degrees.
+    """
+    return abs(_TORQUE) * float(dev_deg) / _deviations()[0][0]
+
+
 _S61 = (
     _s("ex-6-1-1", "The wrist-roll deviation, in SI units", "computation", "value",
-       lambda: math.radians(_deviations()[0][4]), unit="rad", rtol=2e-2),
+       wrist_deviation, unit="rad", rtol=2e-2),
     _s("ex-6-1-2", "The torque behind the thesis's deviation", "computation", "value",
-       lambda: abs(_TORQUE) * thesis.CH6_DISTURBANCE["theta1_without_ff_deg"]
-       / _deviations()[0][0], unit="N m", rtol=1e-2),
+       thesis_torque, unit="N m", rtol=1e-2),
     _s("ex-6-1-3", "Reading Table 6.3 without units", "interpretation", "rubric",
        rubric("Compares the printed overshoot with ours both as a fraction and as a percent "
               "and says which reading makes the numbers plausible.",

@@ -20,7 +20,7 @@ Kinds of exercise (``Exercise.kind``):
 ``"integer"``
     a count; right only when equal;
 ``"design"``
-    many answers are right: ``accept(answer)`` runs lynxlab on the answer and returns
+    many answers are right: ``accept(answer, **spec)`` runs lynxlab on the answer and returns
     ``(ok, message)``; ``solution()`` returns one design that passes;
 ``"rubric"``
     a prose answer: the solution is a self-assessment rubric, :func:`judge` explains that.
@@ -40,7 +40,8 @@ import numpy as np
 from .answers import as_real_array, encode_answer
 
 __all__ = ["Exercise", "Result", "judge", "MARKER", "KINDS", "CATEGORIES", "encode_answer",
-           "publish", "tolerance", "tolerance_words", "unit_factors"]
+           "publish", "preliminary", "formula_answer", "tolerance", "tolerance_words",
+           "unit_factors"]
 
 #: The prefix of the machine-readable line in a result's plain-text form.
 MARKER = "[lynxlab-check]"
@@ -114,7 +115,8 @@ class Exercise:
     factors : tuple of (float, str)
         Extra factors this exercise's answers are likely off by (e.g. the gear ratio).
     accept : callable, optional
-        For ``kind="design"``: ``accept(answer) -> (ok, message)``.
+        For ``kind="design"``: ``accept(answer, **data) -> (ok, message)`` (``data``: the
+        student's specification, :mod:`lynxlab.exercises.variants`; none: the page's).
     points : float
         What the exercise is worth in a graded assignment (an assignment may override it).
     digits : int
@@ -391,7 +393,48 @@ def _diagnose(ex: Exercise, a: np.ndarray, ref: np.ndarray) -> str:
             f"largest difference {float(np.nanmax(d)):.3g} {ex.unit}".rstrip())
 
 
-def judge(ex: Exercise, answer, reference=None) -> Result:
+def preliminary(ex: Exercise, answer, enc, rubric: tuple) -> Result | None:
+    """The verdict every mode gives before looking at the answer's value: a rubric
+    exercise's ``Result(id, *rubric)``, or "not yet" for no answer (None); else None.
+
+    Parameters
+    ----------
+    ex : Exercise
+        The exercise.
+    answer : object
+        The student's answer.
+    enc : object
+        ``encode_answer(answer)``.
+    rubric : tuple of str
+        ``(status, message)`` for a rubric exercise.
+    """
+    if ex.kind == "rubric":
+        return Result(ex.id, *rubric, enc)
+    if answer is None:
+        return Result(ex.id, "not yet", "no answer yet: replace None with your answer"
+                      + (f" (in {ex.unit})" if ex.unit else ""), enc)
+    return None
+
+
+def formula_answer(ex: Exercise, answer) -> bool:
+    """Whether ``answer`` is a formula for an exercise that takes one
+    (:data:`lynxlab.exercises.formulas.FORMULAS`).
+
+    Parameters
+    ----------
+    ex : Exercise
+        The exercise.
+    answer : object
+        The student's answer.
+    """
+    if not (isinstance(answer, str) or type(answer).__module__.startswith("sympy")):
+        return False
+    from .formulas import FORMULAS, is_formula_answer
+
+    return ex.id in FORMULAS and is_formula_answer(answer)
+
+
+def judge(ex: Exercise, answer, reference=None, data=None) -> Result:
     """Check ``answer`` against ``ex`` and say what is off.
 
     Parameters
@@ -402,6 +445,8 @@ def judge(ex: Exercise, answer, reference=None) -> Result:
         The student's answer (a number, an array, a count, or a design; None: not yet).
     reference : object, optional
         The reference answer (default ``ex.solution()``); the caller may pass a cached one.
+    data : mapping, optional
+        A design exercise's per-student data (its specification), passed to ``accept``.
 
     Examples
     --------
@@ -411,17 +456,20 @@ def judge(ex: Exercise, answer, reference=None) -> Result:
     'off by 180/pi: degrees instead of radians?; accepted within ±0.001 rad'
     """
     enc = encode_answer(answer)
-    if ex.kind == "rubric":
-        return Result(ex.id, "rubric", "this answer is prose: compare it with the rubric "
-                      "in the solution (no automatic check)", enc)
-    if answer is None:
-        return Result(ex.id, "not yet", "no answer yet: replace None with your answer"
-                      + (f" (in {ex.unit})" if ex.unit else ""), enc)
+    first = preliminary(ex, answer, enc, ("rubric", "this answer is prose: compare it with "
+                                          "the rubric in the solution (no automatic check)"))
+    if first is not None:
+        return first
+    if formula_answer(ex, answer):
+        # imported here: sympy is loaded only when a formula is handed in
+        from .formulas import judge_formula
+
+        return Result(ex.id, *judge_formula(ex.id, answer), enc)
     if ex.kind == "design":
         if isinstance(enc, dict) and set(enc) in ({"complex"}, {"too_large"}):
             return Result(ex.id, "not yet", as_real_array(enc, ex.unit)[1], enc)
         try:
-            ok, msg = ex.accept(answer)
+            ok, msg = ex.accept(answer, **dict(data or {}))
         except (TypeError, ValueError) as exc:
             ok, msg = False, f"this design cannot be run: {exc}"
         return Result(ex.id, "right" if ok else "not yet", msg, enc)
@@ -491,6 +539,28 @@ def spec_message(ok: bool, measured: str, spec: str) -> tuple:
     """
     return ok, (f"meets the spec ({spec}): {measured}" if ok
                 else f"misses the spec ({spec}): {measured}")
+
+
+def band_message(metrics, band) -> tuple:
+    """``(ok, message)`` of a design check against a band: each measured figure within
+    ``[lo, hi]``.
+
+    Parameters
+    ----------
+    metrics : object
+        The measured figures as attributes (``overshoot_pct`` in %, ``rise_time`` in s).
+    band : mapping
+        Figure name -> ``(lo, hi)``.
+    """
+    units = {"overshoot_pct": ("overshoot", "%", ".2f"), "rise_time": ("rise time", "s", ".3f")}
+    got, want, ok = [], [], True
+    for key, (lo, hi) in dict(band).items():
+        name, unit, fmt = units[key]
+        v = float(getattr(metrics, key))
+        ok = ok and bool(math.isfinite(v)) and lo <= v <= hi
+        got.append(f"{name} {v:{fmt}} {unit}")
+        want.append(f"{name} in [{lo:g}, {hi:g}] {unit}")
+    return spec_message(ok, ", ".join(got), ", ".join(want))
 
 
 def gear_factor(motor) -> tuple:

@@ -44,7 +44,7 @@ from typing import NamedTuple
 
 from . import CATALOG
 from .assignment import Assignment, from_catalog, load_assignment
-from .checks import MARKER, judge
+from .checks import MARKER
 from .nbsafe import SubmissionError, loads_bounded, read_cells
 
 __all__ = ["Row", "FIELDS", "grade_notebook", "grade_folder", "write_csv", "saved_answers",
@@ -145,9 +145,9 @@ def _student_id(file_name: str, metadata: dict, roster: dict) -> tuple:
 def _judged(ex, answer, student):
     """Judge one answer; ``student``: whose variant data (None: the page's)."""
     # imported here: these modules read the package's CATALOG (an import cycle at the top)
-    from .variants import reference_for
+    from .variants import judge_for
 
-    res = judge(ex, answer, reference_for(ex.id, student))
+    res = judge_for(ex.id, answer, student)
     return ("pass" if res.ok else "fail"), res.message
 
 

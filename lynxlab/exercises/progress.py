@@ -17,7 +17,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import CATALOG
-from .checks import judge
 from .mode import current_mode, current_student, session_results
 from .nbsafe import read_cells
 
@@ -103,7 +102,7 @@ def progress(notebook=None) -> Progress:
     # imported here: grading and variants import this package's CATALOG, and the package
     # imports this module (an import cycle at the top)
     from .grading import saved_answers  # (see above)
-    from .variants import reference_for  # (see above)
+    from .variants import judge_for  # (see above)
 
     live = notebook is None
     path = _open_notebook() if live else Path(notebook)
@@ -122,7 +121,7 @@ def progress(notebook=None) -> Progress:
         elif ex_id in seen and seen[ex_id].answer is not None:
             status = seen[ex_id].status
         elif answers.get(ex_id) is not None:
-            status = judge(ex, answers[ex_id], reference_for(ex_id, current_student())).status
+            status = judge_for(ex_id, answers[ex_id], current_student()).status
         else:
             status = "pending"
         if assessing and status in ("right", "not yet"):

@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from .answers import as_real_array, encode_answer
-from .checks import Exercise, Result
+from .checks import Exercise, Result, formula_answer, preliminary
 
 __all__ = ["record"]
 
@@ -31,12 +31,21 @@ def record(ex: Exercise, answer, shape: tuple | None) -> Result:
         The shape the answer must have (None: not checked).
     """
     enc = encode_answer(answer)
-    if ex.kind == "rubric":
-        return Result(ex.id, "recorded", "a prose answer: write it in the answer cell below "
-                      "the exercise; it is graded by hand", enc)
-    if answer is None:
-        return Result(ex.id, "not yet", "no answer yet: replace None with your answer"
-                      + (f" (in {ex.unit})" if ex.unit else ""), enc)
+    first = preliminary(ex, answer, enc, ("recorded", "a prose answer: write it in the "
+                                          "answer cell below the exercise; it is graded by "
+                                          "hand"))
+    if first is not None:
+        return first
+    if formula_answer(ex, answer):
+        from .formulas import FORMULAS, parse_formula
+
+        try:
+            if isinstance(answer, str):
+                parse_formula(answer, FORMULAS[ex.id].symbols())
+        except ValueError as exc:
+            return Result(ex.id, "not yet", f"this formula cannot be read: {exc}", enc)
+        return Result(ex.id, "recorded", "formula recorded for grading; save the notebook: "
+                      "your instructor's grader judges it", enc)
     a, problem = as_real_array(answer, ex.unit)
     if problem:
         return Result(ex.id, "not yet", problem, enc)

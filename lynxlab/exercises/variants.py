@@ -9,15 +9,20 @@ neighbour's answer fails. The prompt's data cell shows them (:func:`variant`); `
 the grader compare with the reference the package computes for those data
 (:func:`reference_for`).
 
-Exercises with variants: :data:`VARIANTS` (ex-2-1-2 a pose, ex-2-5-2 and ex-3-3-1 a motor's
-Ra and Kt, ex-2-5-4 and ex-3-1-1 a load torque, ex-4-1-1 a temperature, ex-5-2-2 a
-supervisor output).
+Exercises with variants: :data:`VARIANTS` (poses, link lengths, a motor's Ra and Kt, load
+torques, PID gains, a temperature, a membership breakpoint, an overlap, a number of terms,
+a supervisor state, slope and output). A *design* exercise's variant is a band: the
+figures its design must land in (overshoot within [a, b] %, rise time within [c, d] s),
+drawn around a design the package draws and runs for that student (kept hidden), so the
+band is attainable and a neighbour's design lands outside it. The checkable exercises of
+Chapters 2-6 without a variant say why in :data:`NO_VARIANT`.
 """
 
 from __future__ import annotations
 
 import functools
 import hashlib
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -25,11 +30,14 @@ import numpy as np
 
 from .. import thesis
 from ..checks import frozen_mapping, readonly
+from ..kinematics import LYNX6
 from ..motor import THESIS_MOTOR
+from ..viz.flc_tuner import FLCSettings
 from . import CATALOG
+from .checks import judge
 
-__all__ = ["Variant", "VARIANTS", "student_data", "reference_for", "expected_shape",
-           "variant", "VariantData"]
+__all__ = ["Variant", "VARIANTS", "NO_VARIANT", "student_data", "reference_for",
+           "expected_shape", "variant", "VariantData", "judge_for"]
 
 
 @dataclass(frozen=True)
@@ -44,15 +52,19 @@ class Variant:
         ``draw(rng) -> dict`` of the same keys: one student's data.
     units : mapping
         The unit of each datum, for the prompt's data cell.
+    hidden : tuple of str
+        Keys of the data the prompt does not show (a design band's own design).
     """
 
     page: object
     draw: Callable
     units: object
+    hidden: tuple = ()
 
     def __post_init__(self):
         object.__setattr__(self, "page", frozen_mapping(dict(self.page)))
         object.__setattr__(self, "units", frozen_mapping(dict(self.units)))
+        object.__setattr__(self, "hidden", tuple(self.hidden))
 
 
 def _motor(rng) -> dict:
@@ -65,26 +77,184 @@ def _pose(rng) -> dict:
     return {"q_deg": tuple(float(v) for v in q)}
 
 
+def _pose_beyond_limits(rng) -> dict:
+    """Integer joint angles beyond a joint limit whose pose another branch reaches inside
+    the limits (so the angles themselves are not an answer of ex-2-2-1)."""
+    lo, hi = np.degrees(LYNX6.qlim)
+    for _ in range(500):
+        q = rng.integers(np.ceil(lo) - 40, np.floor(hi) + 41).astype(float)
+        if LYNX6.within_limits(np.radians(q)):
+            continue
+        B = LYNX6.ik_branches(LYNX6.fk(np.radians(q)))
+        if np.any(LYNX6.within_limits(B)):
+            return {"q_deg": tuple(float(v) for v in q)}
+    raise RuntimeError("no pose found for ex-2-2-1")  # pragma: no cover
+
+
 def _temperature(rng) -> dict:
     choices = [t for t in range(11, 40) if t not in (18, 25)]
     return {"T": float(choices[int(rng.integers(len(choices)))])}
 
 
+def _links(rng) -> dict:
+    return {"a2": round(float(rng.uniform(0.08, 0.16)), 3),
+            "a3": round(float(rng.uniform(0.08, 0.16)), 3)}
+
+
+def _pick(rng, values) -> float:
+    return float(values[int(rng.integers(len(values)))])
+
+
+def _band(design, metrics, os_half: float, rise_rel: float) -> dict:
+    """The band drawn around a design's figures (rounded outward: the design stays in it)."""
+    os_, rt = float(metrics.overshoot_pct), float(metrics.rise_time)
+    return {"overshoot_pct": (max(0.0, math.floor(10 * (os_ - os_half)) / 10),
+                              math.ceil(10 * (os_ + os_half)) / 10),
+            "rise_time": (math.floor(1e4 * rt * (1 - rise_rel)) / 1e4,
+                          math.ceil(1e4 * rt * (1 + rise_rel)) / 1e4),
+            "design": design}
+
+
+def _draw_band(rng, make, measure, os_half=0.75, rise_rel=0.04) -> dict:
+    """A design drawn by ``make(rng)``, kept when it is stable and overshoots by >= 1 %
+    (below that many designs share an overshoot), and the band around its figures."""
+    for _ in range(50):
+        design = make(rng)
+        m = measure(design)
+        if m is not None and math.isfinite(m.overshoot_pct) and m.overshoot_pct >= 1.0:
+            return _band(design, m, os_half, rise_rel)
+    raise RuntimeError("no design found for the band")  # pragma: no cover
+
+
+def _pid_band(rng) -> dict:
+    from .chapter3 import _gains, pid_step_metrics
+
+    Kp, Ki, Kd = _gains()
+    return _draw_band(rng, lambda r: (round(float(r.uniform(0.7, 1.5)) * Kp, 3), round(Ki, 4),
+                                      round(float(r.uniform(1.0, 3.0)) * Kd, 4)),
+                      pid_step_metrics)
+
+
+def _flc_band(rng) -> dict:
+    from .chapter4 import flc_step_metrics
+
+    k_u = FLCSettings().k_u
+    return _draw_band(rng, lambda r: round(float(r.uniform(0.65, 1.3)) * k_u, 4),
+                      flc_step_metrics)
+
+
+def _fsc_band(rng) -> dict:
+    from .chapter5 import fsc_step, ranges_around
+
+    def make(r):
+        g = ranges_around(float(r.uniform(0.8, 1.3)), float(r.uniform(1.5, 3.0)))
+        return tuple(tuple(round(float(v), 6) for v in row) for row in g)
+
+    return _draw_band(rng, make, fsc_step)
+
+
+def _page_band(spec) -> dict:
+    return dict(spec) | {"design": None}
+
+
+_BAND_UNITS = {"overshoot_pct": "%", "rise_time": "s"}
 _M = THESIS_MOTOR
+_MOTOR_UNITS = {"Ra": "ohm", "Kt": "N m/A"}
+_PAGE_MOTOR = {"Ra": _M.Ra, "Kt": _M.Kt}
+_DESIRED = tuple(float(v) for v in thesis.DESIRED_DEG)
+
+
+def _variants() -> dict:
+    # imported here: the chapters' specs (these modules import nothing from this one)
+    from .chapter3 import PID_SPEC, _gains
+    from .chapter4 import FLC_SPEC
+    from .chapter5 import FSC_SPEC
+
+    band = ("design",)
+    return {
+        "ex-2-1-1": Variant({"q1_deg": 0.0}, lambda rng: {"q1_deg": _pick(
+            rng, [v for v in range(-85, 86, 5) if abs(v) >= 15])}, {"q1_deg": "deg"}),
+        "ex-2-1-2": Variant({"q_deg": _DESIRED}, _pose, {"q_deg": "deg"}),
+        "ex-2-2-1": Variant({"q_deg": _DESIRED}, _pose_beyond_limits, {"q_deg": "deg"}),
+        "ex-2-2-2": Variant({"q_deg": _DESIRED}, _pose, {"q_deg": "deg"}),
+        "ex-2-3-1": Variant({"a2": LYNX6.a2, "a3": LYNX6.a3}, _links, {"a2": "m", "a3": "m"}),
+        "ex-2-3-2": Variant({"q3_deg": 10.0}, lambda rng: {"q3_deg": _pick(
+            rng, [v for v in range(5, 41) if v != 10])}, {"q3_deg": "deg"}),
+        "ex-2-4-1": Variant({"a2": LYNX6.a2, "a3": LYNX6.a3}, _links, {"a2": "m", "a3": "m"}),
+        "ex-2-5-1": Variant(_PAGE_MOTOR, _motor, _MOTOR_UNITS),
+        "ex-2-5-2": Variant(_PAGE_MOTOR, _motor, _MOTOR_UNITS),
+        "ex-2-5-3": Variant(_PAGE_MOTOR, _motor, _MOTOR_UNITS),
+        "ex-2-5-4": Variant({"d": -0.05}, lambda rng: {"d": round(float(
+            rng.uniform(-0.09, -0.02)), 3)}, {"d": "N m"}),
+        "ex-3-1-1": Variant({"d": -0.01}, lambda rng: {"d": round(float(
+            rng.uniform(-0.03, -0.004)), 4)}, {"d": "N m"}),
+        "ex-3-1-2": Variant(dict(zip(("Kp", "Ki", "Kd"), _gains(), strict=True)), lambda rng: {
+            "Kp": round(float(rng.uniform(5.0, 30.0)), 2),
+            "Ki": round(float(rng.uniform(0.5, 5.0)), 2),
+            "Kd": round(float(rng.uniform(0.05, 0.5)), 3)},
+            {"Kp": "V/rad", "Ki": "V/(rad s)", "Kd": "V s/rad"}),
+        "ex-3-2-1": Variant(_PAGE_MOTOR, _motor, _MOTOR_UNITS),
+        "ex-3-2-2": Variant(_PAGE_MOTOR, _motor, _MOTOR_UNITS),
+        "ex-3-2-3": Variant(_PAGE_MOTOR, _motor, _MOTOR_UNITS),
+        "ex-3-3-1": Variant(_PAGE_MOTOR, _motor, _MOTOR_UNITS),
+        "ex-3-5-1": Variant(_page_band(PID_SPEC), _pid_band, _BAND_UNITS, band),
+        "ex-4-1-1": Variant({"T": 18.0}, _temperature, {"T": "°C"}),
+        "ex-4-1-2": Variant({"b": 10.0}, lambda rng: {"b": _pick(
+            rng, [v for v in range(3, 21) if v != 10])}, {"b": "°C"}),
+        "ex-4-3-2": Variant({"overlap": 1.0}, lambda rng: {"overlap": round(float(
+            rng.uniform(0.6, 0.95)), 2)}, {"overlap": "peak spacings"}),
+        "ex-4-4-1": Variant({"n": 7}, lambda rng: {"n": int(_pick(rng, (3, 5, 9, 11)))},
+                            {"n": "terms per input"}),
+        "ex-4-5-1": Variant(_page_band(FLC_SPEC), _flc_band, _BAND_UNITS, band),
+        "ex-5-1-2": Variant({"e": 1.0, "de": 0.0}, lambda rng: {
+            "e": round(float(rng.uniform(0.3, 0.95)), 2),
+            "de": round(float(rng.uniform(-0.4, 0.4)), 2)}, {"e": "", "de": ""}),
+        "ex-5-2-1": Variant({"slope": 15.0}, lambda rng: {"slope": _pick(
+            rng, [v for v in range(6, 31) if v != 15])}, {"slope": ""}),
+        "ex-5-2-2": Variant({"k_prime": 0.25}, lambda rng: {"k_prime": round(float(
+            rng.uniform(0.1, 0.9)), 2)}, {"k_prime": ""}),
+        "ex-5-3-1": Variant(_page_band(FSC_SPEC), _fsc_band, _BAND_UNITS, band),
+        "ex-6-1-1": Variant({"d": -0.01}, lambda rng: {"d": round(float(
+            rng.uniform(-0.03, -0.003)), 4)}, {"d": "N m"}),
+        "ex-6-1-2": Variant({"dev_deg": thesis.CH6_DISTURBANCE["theta1_without_ff_deg"]},
+                            lambda rng: {"dev_deg": round(float(rng.uniform(0.2, 2.0)), 2)},
+                            {"dev_deg": "deg"}),
+    }
+
+
 #: The exercises with per-student data (read-only).
-VARIANTS = frozen_mapping({
-    "ex-2-1-2": Variant({"q_deg": tuple(float(v) for v in thesis.DESIRED_DEG)}, _pose,
-                        {"q_deg": "deg"}),
-    "ex-2-5-2": Variant({"Ra": _M.Ra, "Kt": _M.Kt}, _motor, {"Ra": "ohm", "Kt": "N m/A"}),
-    "ex-2-5-4": Variant({"d": -0.05}, lambda rng: {"d": round(float(rng.uniform(-0.09, -0.02)),
-                                                              3)}, {"d": "N m"}),
-    "ex-3-1-1": Variant({"d": -0.01}, lambda rng: {"d": round(float(rng.uniform(-0.03,
-                                                                                -0.004)), 4)},
-                        {"d": "N m"}),
-    "ex-3-3-1": Variant({"Ra": _M.Ra, "Kt": _M.Kt}, _motor, {"Ra": "ohm", "Kt": "N m/A"}),
-    "ex-4-1-1": Variant({"T": 18.0}, _temperature, {"T": "°C"}),
-    "ex-5-2-2": Variant({"k_prime": 0.25}, lambda rng: {"k_prime": round(float(
-        rng.uniform(0.1, 0.9)), 2)}, {"k_prime": ""}),
+VARIANTS = frozen_mapping(_variants())
+
+#: Why the other checkable exercises of Chapters 2-6 have no variant (read-only).
+NO_VARIANT = frozen_mapping({
+    "ex-2-2-3": "a count of branches takes only a few values (1-4): a neighbour's count is "
+                "right for most poses, so a variant would not stop copying",
+    "ex-2-4-2": "a joint number 1-5: a variant's answer is a neighbour's one time in five; "
+                "the exercise reads the limit message of the drawn pose",
+    "ex-3-3-2": "the ratio does not depend on the load (the loop is linear) and the page "
+                "studies its dependence on the sample time itself",
+    "ex-3-4-1": "read from the section's five-joint run; a linear loop's overshoot does not "
+                "depend on the step, and 3.5-1 asks for a design of each student's own",
+    "ex-3-6-1": "measures the one response the section draws and discusses",
+    "ex-3-6-2": "measures the one response the section draws and discusses",
+    "ex-3-7-1": "read from the section's 50 x 50 gain map (2500 runs); a map per student "
+                "would take minutes each",
+    "ex-3-7-3": "read against the section's gain map, whose grid sets the tolerance",
+    "ex-4-2-1": "the §4.3.3 worked example: the answer is compared with the thesis's "
+                "printed numbers",
+    "ex-4-2-2": "the §4.3.3 worked example: the answer is compared with the thesis's "
+                "printed numbers",
+    "ex-4-2-3": "the §4.3.3 worked example: the answer is compared with the thesis's "
+                "printed numbers",
+    "ex-4-3-1": "a count read from the thesis's Table C.2",
+    "ex-4-3-3": "a bisection of seven grid evaluations per answer, about the thesis's own "
+                "table; 4.3-2 varies the overlap per student",
+    "ex-5-1-1": "'at rest' is the one state e = de = 0; 5.1-2 varies the state per student",
+    "ex-6-2-1": "read from the chapter's five-joint FLC study",
+    "ex-6-2-2": "read from the chapter's five-joint FLC and PID studies",
+    "ex-6-3-1": "read from the chapter's motor-5 study",
+    "ex-6-4-1": "read from the chapter's complete five-joint comparison",
+    "ex-6-5-1": "a count of the claims the chapter's study confirms",
 })
 
 
@@ -107,15 +277,44 @@ def student_data(exercise_id: str, student: str | None = None) -> dict:
     v = VARIANTS.get(exercise_id)
     if v is None:
         return {}
-    if student is None:
-        return dict(v.page)
-    return dict(v.draw(np.random.default_rng(_seed(student, exercise_id))))
+    return dict(v.page) if student is None else dict(_drawn(exercise_id, student))
+
+
+@functools.lru_cache(maxsize=4096)
+def _drawn(exercise_id: str, student: str):
+    """One student's data (a design band costs a few runs: drawn once per session)."""
+    data = VARIANTS[exercise_id].draw(np.random.default_rng(_seed(student, exercise_id)))
+    return frozen_mapping(data)
+
+
+def _solution_kwargs(exercise_id: str, student: str | None) -> dict:
+    """The data as ``solution`` takes them (the page's None entries: the defaults)."""
+    return {k: v for k, v in student_data(exercise_id, student).items() if v is not None}
+
+
+def judge_for(exercise_id: str, answer, student: str | None = None):
+    """The verdict on ``answer`` with ``student``'s data: a value against the variant's
+    reference, a design against the student's band (:func:`lynxlab.exercises.checks.judge`).
+
+    Parameters
+    ----------
+    exercise_id : str
+        A catalog id.
+    answer : object
+        The answer.
+    student : str, optional
+        The student's id (None: the page's data).
+    """
+    ex = CATALOG[exercise_id]
+    if ex.kind == "design":
+        return judge(ex, answer, data=_solution_kwargs(exercise_id, student))
+    return judge(ex, answer, None if answer is None else reference_for(exercise_id, student))
 
 
 @functools.lru_cache(maxsize=4096)
 def _reference(exercise_id: str, student: str | None):
     ex = CATALOG[exercise_id]
-    data = student_data(exercise_id, student) if student is not None else {}
+    data = _solution_kwargs(exercise_id, student) if student is not None else {}
     return readonly(ex.solution(**data))
 
 
@@ -212,5 +411,6 @@ def variant(exercise_id: str) -> VariantData:
         raise ValueError(f"exercise_id must be one with variants {sorted(VARIANTS)}, "
                          f"got {exercise_id!r}")
     student = current_student()
-    return VariantData(exercise_id, student, frozen_mapping(student_data(exercise_id, student)),
-                       VARIANTS[exercise_id].units)
+    v = VARIANTS[exercise_id]
+    data = {k: x for k, x in student_data(exercise_id, student).items() if k not in v.hidden}
+    return VariantData(exercise_id, student, frozen_mapping(data), v.units)
