@@ -13,17 +13,34 @@ from lynxlab.exercises import CATALOG, check, mode, set_student
 from lynxlab.exercises.assignment import Assignment
 from lynxlab.exercises.grading import grade_folder
 from lynxlab.exercises.release import release
-from lynxlab.exercises.variants import VARIANTS, reference_for, student_data, variant
+from lynxlab.exercises.variants import (NO_VARIANT, VARIANTS, reference_for, student_data,
+                                        variant)
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_at_least_six_variants_in_chapters_2_to_5():
-    chapters = {k.split("-")[1] for k in VARIANTS}
-    assert len(VARIANTS) >= 6 and chapters <= {"2", "3", "4", "5"} and len(chapters) == 4
+CH2_6 = sorted(k for k, ex in CATALOG.items() if ex.checkable and k.split("-")[1] in "23456")
+VALUE_VARIANTS = sorted(k for k in VARIANTS if CATALOG[k].kind != "design")
+DESIGN_VARIANTS = sorted(k for k in VARIANTS if CATALOG[k].kind == "design")
+BANDS = sorted(k for k in DESIGN_VARIANTS if "design" in VARIANTS[k].hidden)
 
 
-@pytest.mark.parametrize("ex_id", sorted(VARIANTS))
+def test_every_checkable_exercise_of_chapters_2_to_6_has_a_variant_or_a_reason():
+    """A value or design exercise of Chapters 2-6 has per-student data, or its catalog entry
+    says why not (issue 20: 'at least the value and design exercises of Chapters 2-6')."""
+    for k in CH2_6:
+        ex = CATALOG[k]
+        assert (k in VARIANTS) != bool(ex.fixed), (k, ex.fixed)
+        assert k in VARIANTS or len(ex.fixed) > 30, k
+    assert set(NO_VARIANT) == {k for k in CH2_6 if k not in VARIANTS}
+    assert all(CATALOG[k].kind in ("value", "design") for k in DESIGN_VARIANTS + VALUE_VARIANTS
+               if k != "ex-4-4-1")
+    assert set(BANDS) == {"ex-3-5-1", "ex-4-5-1", "ex-5-3-1"}
+    assert {k for k in CH2_6 if CATALOG[k].kind == "design"} <= set(VARIANTS)
+    assert len(VARIANTS) >= 25 and {k.split("-")[1] for k in VARIANTS} == set("23456")
+
+
+@pytest.mark.parametrize("ex_id", VALUE_VARIANTS)
 def test_two_students_two_answers(ex_id):
     ex = CATALOG[ex_id]
     page = np.asarray(ex.solution(), dtype=float)
@@ -34,12 +51,63 @@ def test_two_students_two_answers(ex_id):
     assert student_data(ex_id, "s-001") == student_data(ex_id, "s-001")  # deterministic
     with mode.session(student="s-001"):
         assert check(ex_id, a).ok and not check(ex_id, b).ok
+        # the page's printed reference does not answer the student's variant
+        assert not check(ex_id, page).ok
         assert "s-001" in str(variant(ex_id))
     with mode.session(student="s-002"):
-        assert check(ex_id, b).ok and not check(ex_id, a).ok
+        assert check(ex_id, b).ok and not check(ex_id, a).ok and not check(ex_id, page).ok
     set_student(None)
     assert check(ex_id, page).ok
     assert "page's data" in str(variant(ex_id))
+
+
+def test_a_pose_of_ones_own_for_the_branch_design():
+    """ex-2-2-1: each student's pose is given by angles beyond a limit (so they are not an
+    answer); a branch inside the limits reaches it, and fails the other student's pose."""
+    ex = CATALOG["ex-2-2-1"]
+    q = {s: student_data("ex-2-2-1", s)["q_deg"] for s in ("s-001", "s-002")}
+    branch = {s: ex.solution(q_deg=q[s]) for s in q}
+    for me, other in (("s-001", "s-002"), ("s-002", "s-001")):
+        with mode.session(student=me):
+            assert check("ex-2-2-1", branch[me]).ok
+            assert not check("ex-2-2-1", branch[other]).ok
+            own = check("ex-2-2-1", np.radians(q[me]))
+            assert not own.ok and "limit" in own.message
+    set_student(None)
+
+
+@pytest.mark.parametrize("ex_id", BANDS)
+def test_design_bands_are_attainable_and_apart(ex_id):
+    """Each student's band (overshoot in [a, b] %, rise time in [c, d] s) holds a design the
+    package computed and ran for that student; one student's design fails the other's band;
+    the page's design meets the page's spec but not a student's band; the band shows in the
+    prompt's data cell, the design it was drawn around does not."""
+    ex = CATALOG[ex_id]
+    bands = {s: {k: v for k, v in student_data(ex_id, s).items() if k != "design"}
+             for s in ("s-001", "s-002")}
+    assert bands["s-001"] != bands["s-002"]
+    for band in bands.values():
+        (o_lo, o_hi), (r_lo, r_hi) = band["overshoot_pct"], band["rise_time"]
+        assert 0 <= o_lo < o_hi <= o_lo + 1.2 and 0 < r_lo < r_hi < 1.07 * r_lo
+    design = {s: ex.solution(**student_data(ex_id, s)) for s in bands}
+    page_design = ex.solution()
+    for me, other in (("s-001", "s-002"), ("s-002", "s-001")):
+        with mode.session(student=me):
+            mine = check(ex_id, design[me])
+            assert mine.ok, str(mine)
+            assert not check(ex_id, design[other]).ok
+            assert not check(ex_id, page_design).ok
+            shown = str(variant(ex_id))
+            assert "overshoot_pct = [" in shown and "rise_time = [" in shown
+            assert "design" not in shown
+    set_student(None)
+    assert check(ex_id, page_design).ok
+
+
+def test_the_page_data_cell_shows_the_page_spec():
+    set_student(None)
+    shown = str(variant("ex-3-5-1"))
+    assert "overshoot_pct = [0, 5] %" in shown and "rise_time = [0, 0.04] s" in shown
 
 
 def test_the_grader_uses_the_released_students_data(tmp_path):
@@ -71,7 +139,7 @@ def test_bad_student_ids_are_refused():
         with pytest.raises(ValueError, match="student"):
             set_student(bad)
     with pytest.raises(ValueError, match="exercise_id"):
-        variant("ex-2-5-1")
+        variant("ex-3-6-1")
 
 
 def test_the_roster_wins_over_a_forged_student_id(tmp_path):

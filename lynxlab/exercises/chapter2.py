@@ -120,7 +120,9 @@ _S22 = (
        _theta234,
        unit="rad", atol=1e-4, rtol=0.0, angle=True),
     _s("ex-2-2-3", "How many branches are allowed", "computation", "integer",
-       lambda: int(np.sum(LYNX6.within_limits(LYNX6.ik_branches(_t_goal()))))),
+       lambda: int(np.sum(LYNX6.within_limits(LYNX6.ik_branches(_t_goal())))),
+       fixed=("a count of branches takes only a few values (1-4): a neighbour's count is right "
+              "for most poses, so a variant would not stop copying")),
     _s("ex-2-2-4", "Hobby servos and the thesis's pose", "interpretation", "rubric",
        rubric("Names the joint(s) whose ±90° range the thesis's angles leave (read from the "
               "UnreachableError message).",
@@ -195,7 +197,9 @@ _S24 = (
     _s("ex-2-4-1", "Total length of the rods", "computation", "value",
        rod_length, unit="m", rtol=1e-3),
     _s("ex-2-4-2", "Which joint is beyond its limit", "interpretation", "integer",
-       _first_violating_joint),
+       _first_violating_joint,
+       fixed=("a joint number 1-5: a variant's answer is a neighbour's one time in five; the "
+              "exercise reads the limit message of the drawn pose")),
 )
 
 # --- 2.5 the DC motor ----------------------------------------------------------------------

@@ -167,7 +167,9 @@ _S33 = (
     _s("ex-3-3-1", "The static gain of the ideal compensator", "derivation", "value",
        compensator_gain, unit="V/(N m)", rtol=1e-4, factors=gear_factor(_m)),
     _s("ex-3-3-2", "How much the feedforward removes", "computation", "value",
-       _ff_reduction, unit="", rtol=2e-2),
+       _ff_reduction, unit="", rtol=2e-2,
+       fixed=("the ratio does not depend on the load (the loop is linear) and the page studies "
+              "its dependence on the sample time itself")),
     _s("ex-3-3-3", "Why a residual is left", "interpretation", "rubric",
        rubric("Notes that the compensator acts one sample after the load appears (the "
               "controller sees the load at the next sampling instant).",
@@ -187,7 +189,9 @@ def _ijc_overshoot() -> float:
 
 _S34 = (
     _s("ex-3-4-1", "Overshoot of the base joint", "computation", "value",
-       _ijc_overshoot, unit="%", rtol=1e-2),
+       _ijc_overshoot, unit="%", rtol=1e-2,
+       fixed=("read from the section's five-joint run; a linear loop's overshoot does not depend "
+              "on the step, and 3.5-1 asks for a design of each student's own")),
     _s("ex-3-4-2", "Why four joints look alike", "interpretation", "rubric",
        rubric("Notes that joints 1-4 use the same Table 2.2 motor model and the same "
               "root-locus design, so their loops are identical transfer functions.",

@@ -87,7 +87,9 @@ def _boundaries_at_kd0() -> list:
 
 EXERCISES = (
     _s("ex-3-7-1", "How far Kp can go on the design's row", "computation", "value",
-       _row_limit, unit="[V/rad, %]", atol=0.1, rtol=0.0),
+       _row_limit, unit="[V/rad, %]", atol=0.1, rtol=0.0,
+       fixed=("read from the section's 50 x 50 gain map (2500 runs); a map per student would take "
+              "minutes each")),
     _s("ex-3-7-2", "The map without the integral term", "interpretation", "rubric",
        rubric("Computes the PD map with gain_map(motor, Kp_axis, Kd_axis, Ki=0.0) and "
               "compares the overshoot cell by cell (|difference| > 5 points).",
@@ -99,5 +101,6 @@ EXERCISES = (
               "Adds that at small Kp the zero moves out and the slow pair shapes the "
               "response.")),
     _s("ex-3-7-3", "The two stability limits at Kd = 0", "computation", "value",
-       _boundaries_at_kd0, unit="[V/rad, V/rad, %]", atol=LIMIT_ATOL, rtol=0.0),
+       _boundaries_at_kd0, unit="[V/rad, V/rad, %]", atol=LIMIT_ATOL, rtol=0.0,
+       fixed="read against the section's gain map, whose grid sets the tolerance"),
 )

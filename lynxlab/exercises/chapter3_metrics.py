@@ -88,7 +88,9 @@ def _settling_times() -> list:
 
 EXERCISES = (
     _s("ex-3-6-1", "The rise time between samples", "computation", "value",
-       _interpolated_rise_time_ms, unit="ms", atol=0.02, rtol=0.0),
+       _interpolated_rise_time_ms, unit="ms", atol=0.02, rtol=0.0,
+       fixed="measures the one response the section draws and discusses"),
     _s("ex-3-6-2", "A 5 % settling band", "computation", "value",
-       _settling_times, unit="s", atol=1e-3, rtol=0.0),
+       _settling_times, unit="s", atol=1e-3, rtol=0.0,
+       fixed="measures the one response the section draws and discusses"),
 )

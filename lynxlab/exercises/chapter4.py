@@ -90,12 +90,18 @@ def _worked() -> dict:
 _S42 = (
     _s("ex-4-2-1", "The §4.3.3 memberships by hand", "computation", "value",
        lambda: np.array([_worked()["memberships_ours"][k] for k in ("A2", "A3", "B2", "B3")]),
-       unit="", atol=1e-3, rtol=0.0),
+       unit="", atol=1e-3, rtol=0.0,
+       fixed=("the §4.3.3 worked example: the answer is compared with the thesis's printed "
+              "numbers")),
     _s("ex-4-2-2", "The four rule weights (min)", "computation", "value",
        lambda: np.asarray(_worked()["mamdani"]["weights_ours"], dtype=float),
-       unit="", atol=1e-3, rtol=0.0),
+       unit="", atol=1e-3, rtol=0.0,
+       fixed=("the §4.3.3 worked example: the answer is compared with the thesis's printed "
+              "numbers")),
     _s("ex-4-2-3", "The centroid of the aggregated set", "computation", "value",
-       lambda: float(_worked()["mamdani"]["centroid_exact"]), unit="", atol=1e-3, rtol=0.0),
+       lambda: float(_worked()["mamdani"]["centroid_exact"]), unit="", atol=1e-3, rtol=0.0,
+       fixed=("the §4.3.3 worked example: the answer is compared with the thesis's printed "
+              "numbers")),
 )
 
 # --- 4.3 the thesis's FLC ------------------------------------------------------------------
@@ -131,11 +137,14 @@ def _smallest_overlap() -> float:
 
 _S43 = (
     _s("ex-4-3-1", "Empty cells of Table C.2", "computation", "integer",
-       lambda: len(no_fire_cells())),
+       lambda: len(no_fire_cells()),
+       fixed="a count read from the thesis's Table C.2"),
     _s("ex-4-3-2", "How much of the plane is rule-free", "computation", "value",
        no_fire_share, unit="(fraction)", atol=2e-3, rtol=0.0),
     _s("ex-4-3-3", "Shrink the no-fire region to nothing", "design", "value",
-       _smallest_overlap, unit="(peak spacings)", rtol=0.02),
+       _smallest_overlap, unit="(peak spacings)", rtol=0.02,
+       fixed=("a bisection of seven grid evaluations per answer, about the thesis's own table; "
+              "4.3-2 varies the overlap per student")),
 )
 
 # --- 4.4 fuzzy PID structures --------------------------------------------------------------

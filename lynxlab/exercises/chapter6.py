@@ -93,9 +93,11 @@ def _os_reduction_motor1() -> float:
 
 _S62 = (
     _s("ex-6-2-1", "The FLC's rise time on the base joint", "computation", "value",
-       lambda: float(_flc_pid_metrics()[0][0].rise_time), unit="s", rtol=2e-2),
+       lambda: float(_flc_pid_metrics()[0][0].rise_time), unit="s", rtol=2e-2,
+       fixed="read from the chapter's five-joint FLC study"),
     _s("ex-6-2-2", "Overshoot reduction, motor 1", "computation", "value",
-       _os_reduction_motor1, unit="%", rtol=2e-2, atol=0.1),
+       _os_reduction_motor1, unit="%", rtol=2e-2, atol=0.1,
+       fixed="read from the chapter's five-joint FLC and PID studies"),
     _s("ex-6-2-3", "Is 'the FLC is better' supported?", "interpretation", "rubric",
        rubric("Names the figures in which the FLC beats the PID and those in which it does "
               "not, per joint, from Tables 6.3 and 6.4 as recomputed.",
@@ -122,7 +124,8 @@ def _reduction(key: str) -> float:
 _S63 = (
     _s("ex-6-3-1", "Overshoot and settling-time reductions", "computation", "value",
        lambda: [_reduction("overshoot_pct"), _reduction("settling_time")], unit="%",
-       rtol=2e-2, atol=0.1),
+       rtol=2e-2, atol=0.1,
+       fixed="read from the chapter's motor-5 study"),
     _s("ex-6-3-2", "Which baseline is fair?", "interpretation", "rubric",
        rubric("Explains that a reduction is relative to a baseline, and that the thesis's "
               "baseline (Ziegler-Nichols) overshoots a lot.",
@@ -142,7 +145,8 @@ def _averages(name: str) -> tuple:
 
 _S64 = (
     _s("ex-6-4-1", "Average overshoot of the FLC", "computation", "value",
-       lambda: _averages("FLC")[0] / 100.0, unit="(fraction)", rtol=2e-2),
+       lambda: _averages("FLC")[0] / 100.0, unit="(fraction)", rtol=2e-2,
+       fixed="read from the chapter's complete five-joint comparison"),
     _s("ex-6-4-2", "Centring the supervisor's ranges", "interpretation", "rubric",
        rubric("Reads the table of FSC(ZN), FSC(course) and PID overshoots and rise times.",
               "Explains that the supervisor moves the gains inside a range, so its response is "
@@ -162,7 +166,8 @@ def _verdicts() -> tuple:
 
 _S65 = (
     _s("ex-6-5-1", "Count the confirmed claims", "computation", "integer",
-       lambda: sum(v == "confirmed" for v in _verdicts())),
+       lambda: sum(v == "confirmed" for v in _verdicts()),
+       fixed="a count of the claims the chapter's study confirms"),
     _s("ex-6-5-2", "Argue one verdict", "interpretation", "rubric",
        rubric("Picks one claim and quotes the thesis's number and ours.",
               "States the rule the page uses for the verdict and shows the arithmetic.",

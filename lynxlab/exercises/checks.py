@@ -122,6 +122,9 @@ class Exercise:
     digits : int
         Significant digits the page asks for: an answer right to these digits is accepted
         whatever ``rtol``/``atol`` say (see :func:`tolerance`).
+    fixed : str
+        Why the exercise has the same data for every student (no variant,
+        :mod:`lynxlab.exercises.variants`); empty when it has a variant or is prose.
     """
 
     id: str
@@ -138,6 +141,7 @@ class Exercise:
     accept: Callable | None = field(default=None, repr=False)
     points: float = 1.0
     digits: int = 3
+    fixed: str = ""
 
     def __post_init__(self):
         if self.kind not in KINDS:

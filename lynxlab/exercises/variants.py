@@ -115,7 +115,7 @@ def _band(design, metrics, os_half: float, rise_rel: float) -> dict:
             "design": design}
 
 
-def _draw_band(rng, make, measure, os_half=0.75, rise_rel=0.04) -> dict:
+def _draw_band(rng, make, measure, os_half=0.5, rise_rel=0.03) -> dict:
     """A design drawn by ``make(rng)``, kept when it is stable and overshoots by >= 1 %
     (below that many designs share an overshoot), and the band around its figures."""
     for _ in range(50):
@@ -139,8 +139,9 @@ def _flc_band(rng) -> dict:
     from .chapter4 import flc_step_metrics
 
     k_u = FLCSettings().k_u
-    return _draw_band(rng, lambda r: round(float(r.uniform(0.65, 1.3)) * k_u, 4),
-                      flc_step_metrics)
+    # one knob: overshoot and rise time move together, so the band's overshoot is narrower
+    return _draw_band(rng, lambda r: round(float(r.uniform(0.65, 1.8)) * k_u, 4),
+                      flc_step_metrics, os_half=0.3)
 
 
 def _fsc_band(rng) -> dict:
@@ -225,37 +226,9 @@ def _variants() -> dict:
 #: The exercises with per-student data (read-only).
 VARIANTS = frozen_mapping(_variants())
 
-#: Why the other checkable exercises of Chapters 2-6 have no variant (read-only).
-NO_VARIANT = frozen_mapping({
-    "ex-2-2-3": "a count of branches takes only a few values (1-4): a neighbour's count is "
-                "right for most poses, so a variant would not stop copying",
-    "ex-2-4-2": "a joint number 1-5: a variant's answer is a neighbour's one time in five; "
-                "the exercise reads the limit message of the drawn pose",
-    "ex-3-3-2": "the ratio does not depend on the load (the loop is linear) and the page "
-                "studies its dependence on the sample time itself",
-    "ex-3-4-1": "read from the section's five-joint run; a linear loop's overshoot does not "
-                "depend on the step, and 3.5-1 asks for a design of each student's own",
-    "ex-3-6-1": "measures the one response the section draws and discusses",
-    "ex-3-6-2": "measures the one response the section draws and discusses",
-    "ex-3-7-1": "read from the section's 50 x 50 gain map (2500 runs); a map per student "
-                "would take minutes each",
-    "ex-3-7-3": "read against the section's gain map, whose grid sets the tolerance",
-    "ex-4-2-1": "the §4.3.3 worked example: the answer is compared with the thesis's "
-                "printed numbers",
-    "ex-4-2-2": "the §4.3.3 worked example: the answer is compared with the thesis's "
-                "printed numbers",
-    "ex-4-2-3": "the §4.3.3 worked example: the answer is compared with the thesis's "
-                "printed numbers",
-    "ex-4-3-1": "a count read from the thesis's Table C.2",
-    "ex-4-3-3": "a bisection of seven grid evaluations per answer, about the thesis's own "
-                "table; 4.3-2 varies the overlap per student",
-    "ex-5-1-1": "'at rest' is the one state e = de = 0; 5.1-2 varies the state per student",
-    "ex-6-2-1": "read from the chapter's five-joint FLC study",
-    "ex-6-2-2": "read from the chapter's five-joint FLC and PID studies",
-    "ex-6-3-1": "read from the chapter's motor-5 study",
-    "ex-6-4-1": "read from the chapter's complete five-joint comparison",
-    "ex-6-5-1": "a count of the claims the chapter's study confirms",
-})
+#: Why the other checkable exercises of Chapters 2-6 have no variant, from their catalog
+#: entries (``Exercise.fixed``; read-only).
+NO_VARIANT = frozen_mapping({k: ex.fixed for k, ex in CATALOG.items() if ex.fixed})
 
 
 def _seed(student: str, exercise_id: str) -> int:
