@@ -39,8 +39,8 @@ def test_ex_3_5_1_agrees_with_the_engine(gains):
     run = simulate(_S.motor, PID(Kp, Ki, Kd, Tf=_S.Tf), [math.radians(_S.target_deg)],
                    t_end=_S.t_end, dt=_S.dt)
     (m,) = run.metrics()
-    meets = bool(run.stable and m.overshoot_pct <= PID_SPEC["overshoot_pct"]
-                 and m.rise_time <= PID_SPEC["rise_time"])
+    (o_lo, o_hi), (r_lo, r_hi) = PID_SPEC["overshoot_pct"], PID_SPEC["rise_time"]
+    meets = bool(run.stable and o_lo <= m.overshoot_pct <= o_hi and r_lo <= m.rise_time <= r_hi)
     res = check("ex-3-5-1", list(gains))
     assert res.ok == meets, (gains, str(res), run.verdict)
     if run.stable:
@@ -62,7 +62,7 @@ def test_ex_5_3_1_agrees_with_the_engine(scale):
     assert got.stable == run.stable
     if run.stable:
         assert got.overshoot_pct == pytest.approx(m.overshoot_pct, rel=1e-9)
-    meets = bool(run.stable and m.overshoot_pct <= FSC_SPEC["overshoot_pct"]
-                 and m.rise_time <= FSC_SPEC["rise_time"])
+    (o_lo, o_hi), (r_lo, r_hi) = FSC_SPEC["overshoot_pct"], FSC_SPEC["rise_time"]
+    meets = bool(run.stable and o_lo <= m.overshoot_pct <= o_hi and r_lo <= m.rise_time <= r_hi)
     assert check("ex-5-3-1", design).ok == meets
 

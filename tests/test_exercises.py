@@ -333,3 +333,46 @@ def test_section_4_3_normality_check_samples_the_peaks(capsys):
     out = capsys.readouterr().out
     assert out.count("normal True") == 3 and "normal False" not in out, out
     assert out.count("symmetric about 0: True") == 3, out
+
+
+def _exercise_cells():
+    """{id: {part: source}} of the exercise cells of every section notebook."""
+    out = {}
+    for p in section_notebooks():
+        for c in nbformat.read(p, as_version=4).cells:
+            meta = c.metadata.get("lynxlab_exercise", {})
+            if meta.get("id", "").startswith("ex-"):
+                out.setdefault(meta["id"], {})[meta["part"]] = c.source
+    return out
+
+
+def test_every_prompt_states_its_tolerance(references):
+    """The prompt or the student's cell says how close an answer must be (issue 20 item 5):
+    the tolerance check() applies, in the words check() uses (Chapters 2-6)."""
+    from lynxlab.exercises.checks import tolerance_words
+
+    cells = _exercise_cells()
+    for k in (k for k in CHECKABLE if k.split("-")[1] in "23456"):
+        ex, text = CATALOG[k], cells[k]["prompt"] + cells[k]["answer"]
+        if ex.kind == "value":
+            words = tolerance_words(ex, references[k])
+            assert words in text or (k.startswith("ex-3-7") and f"±{ex.atol:.2g}" in text), \
+                (k, words)
+        elif ex.kind == "integer":
+            assert "exact" in text or "whole number" in text, k
+        else:
+            assert "band" in text or "1e-6" in text, k
+
+
+def test_variant_prompts_show_the_students_data():
+    """Every exercise with variants has its data cell under the prompt and the prompt points
+    to it; an exercise without variants has none."""
+    from lynxlab.exercises.variants import VARIANTS
+
+    cells = _exercise_cells()
+    for k, parts in cells.items():
+        assert ("data" in parts) == (k in VARIANTS), k
+        if k in VARIANTS:
+            assert "printed under this exercise" in parts["prompt"], k
+            assert any(w in parts["prompt"] for w in ("unless your copy names a student",
+                                                      "a student's copy has")), k

@@ -108,3 +108,89 @@ def test_every_answer_cell_states_its_tolerance(references):
         cell = next(c for c in nb.cells if c.metadata.get("lynxlab_exercise") ==
                     {"id": k, "part": "answer"})
         assert f"({tolerance_words(ex, references[k])})" in cell.source, (k, cell.source)
+
+
+# --- derivation exercises that take a formula ----------------------------------------------
+
+FORMULA_CASES = [
+    # (exercise, right formula, wrong formula, equal only at some points)
+    ("ex-2-5-1", "(R_a*B_m + K_t*K_b)/(J_m*L_a)", "(K_t*K_b)/(J_m*L_a)",
+     "(R_a*B_m + K_t^2)/(J_m*L_a)"),
+    ("ex-2-5-2", "K_t/(R_a*B_m + K_t*K_b)", "1/K_b", "Kt/(Ra*Bm + Kt**2)"),
+    ("ex-3-2-1", "(L_a*B_m + J_m*R_a)*(R_a*B_m + K_t*K_b)/(J_m*L_a*K_t)",
+     "(L_a*B_m + J_m*R_a)*(R_a*B_m + K_t*K_b)/(J_m*L_a)",
+     "(L_a*B_m + J_m*R_a)*(R_a*B_m + K_t^2)/(J_m*L_a*K_t)"),
+    ("ex-3-3-1", "R_a/(gr*K_t)", "L_a/(gr*K_t)", "R_a/(gr*K_t)*Max(1, R_a/2)"),
+]
+
+
+@pytest.mark.parametrize(("ex_id", "right", "wrong", "somewhere"), FORMULA_CASES)
+def test_formulas_are_checked_symbolically(ex_id, right, wrong, somewhere):
+    """A formula is right when simplify(answer - derivation) == 0, whether typed as a string
+    or built with sympy (its own symbols, without assumptions); a formula equal to the
+    derivation only at some points (Table 2.2's data have K_b = K_t) is told so."""
+    import sympy as sp
+
+    r = check(ex_id, right)
+    assert r.ok and "simplify" in r.message, str(r)
+    names = {n: sp.Symbol(n) for n in ("R_a", "L_a", "J_m", "B_m", "K_t", "K_b", "gr")}
+    assert check(ex_id, sp.sympify(right, locals=names)).ok
+    w = check(ex_id, wrong)
+    assert not w.ok and "not the derived formula" in w.message, str(w)
+    p = check(ex_id, somewhere)
+    assert not p.ok and "equal at some points only, not identically" in p.message, str(p)
+    # the number still works, and the grader judges the saved string as check() did
+    assert check(ex_id, CATALOG[ex_id].solution()).ok
+    assert judge(CATALOG[ex_id], json.loads(json.dumps(r.answer))).ok
+    assert not judge(CATALOG[ex_id], json.loads(json.dumps(p.answer))).ok
+
+
+HOSTILE = ["__import__('os').system('echo pwned')", "R_a.__class__", "().__class__",
+           "K_t; import os", "lambda: 1", "open('/etc/passwd')", "eval('1')", "R_a if 1 else 0",
+           "[R_a for R_a in (1,)]", "'text'", "R_a" * 200, "exec", "K_t @ K_t", "R_a = 1",
+           "(" * 300, "K_t ** ** 2", "globals()"]
+
+
+@pytest.mark.parametrize("text", HOSTILE)
+def test_hostile_formula_strings_are_refused_cleanly(text, capfd):
+    r = check("ex-2-5-2", text)
+    assert not r.ok and r.status == "not yet"
+    assert "cannot be read" in r.message, r.message
+    assert "pwned" not in capfd.readouterr().out
+
+
+def test_parse_formula_refuses_before_sympy_sees_the_text(monkeypatch):
+    from sympy.parsing import sympy_parser
+
+    from lynxlab.exercises.formulas import FORMULAS, parse_formula
+
+    seen = []
+    real = sympy_parser.parse_expr
+    monkeypatch.setattr(sympy_parser, "parse_expr", lambda *a, **k: seen.append(a) or
+                        real(*a, **k))
+    names = FORMULAS["ex-2-5-2"].symbols()
+    with pytest.raises(ValueError, match="not allowed"):
+        parse_formula("__import__('os')", names)
+    assert seen == []
+    assert parse_formula("K_t/(R_a*B_m + K_t*K_b)", names) == FORMULAS["ex-2-5-2"].expression()
+    with pytest.raises(TypeError, match="text"):
+        parse_formula(3, names)
+
+
+def test_formulas_are_the_package_derivation_of_the_page_numbers():
+    """Each formula, evaluated on Table 2.2's data, gives the exercise's page reference."""
+    from lynxlab.exercises.formulas import FORMULAS, _motor_values
+
+    for ex_id, f in FORMULAS.items():
+        value = float(f.expression().subs(_motor_values()))
+        assert value == pytest.approx(float(CATALOG[ex_id].solution()), rel=1e-9), ex_id
+
+
+def test_assessment_mode_records_a_formula_without_judging_it():
+    from lynxlab.exercises import mode
+
+    with mode.session(mode="assessment", student="s-001"):
+        r = check("ex-2-5-2", "K_t/(R_a*B_m + K_t*K_b)")
+        assert r.status == "recorded" and "formula" in r.message
+        bad = check("ex-2-5-2", "__import__('os')")
+        assert bad.status == "not yet" and "cannot be read" in bad.message

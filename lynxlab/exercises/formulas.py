@@ -27,7 +27,7 @@ from ..checks import frozen_mapping
 from ..motor import THESIS_MOTOR
 from ..symbolic import motor as sm
 
-__all__ = ["Formula", "FORMULAS", "parse_formula", "judge_formula", "is_formula_answer",
+__all__ = ["Formula", "FORMULAS", "NAMES", "parse_formula", "judge_formula", "is_formula_answer",
            "kcr_formula"]
 
 #: The functions a formula may call (besides the exercise's symbols).
@@ -43,26 +43,29 @@ class Formula:
     Parameters
     ----------
     derive : callable
-        ``derive() -> sympy.Expr``: the package's derivation.
-    names : str
-        How the prompt lists the symbols a student may use.
+        ``derive() -> sympy.Expr``: the package's derivation, in the motor's symbols
+        (:data:`lynxlab.symbolic.motor.MOTOR_SYMBOLS`).
     """
 
     derive: Callable
-    names: str
 
     def expression(self) -> sp.Expr:
         """The reference expression (derived once per session)."""
         return _derived(self.derive)
 
-    def symbols(self) -> dict:
-        """Name -> symbol of the expression's symbols, with the names without ``_`` too
-        (``R_a`` and ``Ra``)."""
+    @staticmethod
+    def symbols() -> dict:
+        """Name -> symbol a formula may use: every motor symbol, by its sympy name and by
+        the name without ``_`` (``R_a`` and ``Ra``); :data:`NAMES` lists them."""
         out = {}
-        for sym in sorted(self.expression().free_symbols, key=str):
+        for sym in sm.MOTOR_SYMBOLS.values():
             out[sym.name] = sym
             out.setdefault(sym.name.replace("_", ""), sym)
         return out
+
+
+#: The symbols a formula may use, as the prompts list them.
+NAMES = "R_a, L_a, J_m, B_m, K_t, K_b, gr"
 
 
 @functools.lru_cache(maxsize=16)
@@ -109,13 +112,12 @@ def kcr_formula() -> sp.Expr:
     return sp.solve(sp.Eq(a2 * a1, a3 * a0), kp)[0]
 
 
-_MOTOR_NAMES = "R_a, L_a, J_m, B_m, K_t, K_b, gr"
 #: The exercises whose answer may be a formula (read-only).
 FORMULAS = frozen_mapping({
-    "ex-2-5-1": Formula(_monic_s1, "R_a, L_a, J_m, B_m, K_t, K_b"),
-    "ex-2-5-2": Formula(_no_load_speed, "R_a, L_a, J_m, B_m, K_t, K_b"),
-    "ex-3-2-1": Formula(kcr_formula, "R_a, L_a, J_m, B_m, K_t, K_b"),
-    "ex-3-3-1": Formula(_compensator_gain, _MOTOR_NAMES),
+    "ex-2-5-1": Formula(_monic_s1),
+    "ex-2-5-2": Formula(_no_load_speed),
+    "ex-3-2-1": Formula(kcr_formula),
+    "ex-3-3-1": Formula(_compensator_gain),
 })
 
 
