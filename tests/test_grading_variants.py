@@ -13,8 +13,7 @@ from lynxlab.exercises import CATALOG, check, mode, set_student
 from lynxlab.exercises.assignment import Assignment
 from lynxlab.exercises.grading import grade_folder
 from lynxlab.exercises.release import release
-from lynxlab.exercises.variants import (NO_VARIANT, VARIANTS, reference_for, student_data,
-                                        variant)
+from lynxlab.exercises.variants import NO_VARIANT, VARIANTS, reference_for, student_data, variant
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -433,6 +433,7 @@ def formula_answer(ex: Exercise, answer) -> bool:
     """
     if not (isinstance(answer, str) or type(answer).__module__.startswith("sympy")):
         return False
+    # imported here: sympy is loaded only when a text or sympy answer is handed in
     from .formulas import FORMULAS, is_formula_answer
 
     return ex.id in FORMULAS and is_formula_answer(answer)

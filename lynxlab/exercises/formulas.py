@@ -31,8 +31,8 @@ __all__ = ["Formula", "FORMULAS", "NAMES", "parse_formula", "judge_formula", "is
            "kcr_formula"]
 
 #: The functions a formula may call (besides the exercise's symbols).
-FUNCTIONS = {"sqrt": sp.sqrt, "Abs": sp.Abs, "abs": sp.Abs, "exp": sp.exp, "log": sp.log,
-             "pi": sp.pi, "Max": sp.Max, "Min": sp.Min}
+FUNCTIONS = frozen_mapping({"sqrt": sp.sqrt, "Abs": sp.Abs, "abs": sp.Abs, "exp": sp.exp,
+                            "log": sp.log, "pi": sp.pi, "Max": sp.Max, "Min": sp.Min})
 _MAX_LEN = 400
 
 
@@ -155,7 +155,7 @@ def parse_formula(text: str, names) -> sp.Expr:
         raise TypeError(f"text must be a str, got {type(text).__name__}")
     if len(text) > _MAX_LEN:
         raise ValueError(f"a formula of at most {_MAX_LEN} characters, got {len(text)}")
-    allowed = dict(names) | FUNCTIONS
+    allowed = dict(names) | dict(FUNCTIONS)
     try:
         tokens = list(tokenize.generate_tokens(io.StringIO(text).readline))
     except (tokenize.TokenError, IndentationError, SyntaxError) as exc:

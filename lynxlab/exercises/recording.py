@@ -37,6 +37,7 @@ def record(ex: Exercise, answer, shape: tuple | None) -> Result:
     if first is not None:
         return first
     if formula_answer(ex, answer):
+        # imported here: sympy is loaded only when a formula is handed in
         from .formulas import FORMULAS, parse_formula
 
         try:

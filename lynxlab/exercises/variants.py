@@ -34,6 +34,9 @@ from ..kinematics import LYNX6
 from ..motor import THESIS_MOTOR
 from ..viz.flc_tuner import FLCSettings
 from . import CATALOG
+from .chapter3 import PID_SPEC, _gains, pid_step_metrics
+from .chapter4 import FLC_SPEC, flc_step_metrics
+from .chapter5 import FSC_SPEC, fsc_step, ranges_around
 from .checks import judge
 
 __all__ = ["Variant", "VARIANTS", "NO_VARIANT", "student_data", "reference_for",
@@ -127,8 +130,6 @@ def _draw_band(rng, make, measure, os_half=0.5, rise_rel=0.03) -> dict:
 
 
 def _pid_band(rng) -> dict:
-    from .chapter3 import _gains, pid_step_metrics
-
     Kp, Ki, Kd = _gains()
     return _draw_band(rng, lambda r: (round(float(r.uniform(0.7, 1.5)) * Kp, 3), round(Ki, 4),
                                       round(float(r.uniform(1.0, 3.0)) * Kd, 4)),
@@ -136,8 +137,6 @@ def _pid_band(rng) -> dict:
 
 
 def _flc_band(rng) -> dict:
-    from .chapter4 import flc_step_metrics
-
     k_u = FLCSettings().k_u
     # one knob: overshoot and rise time move together, so the band's overshoot is narrower
     return _draw_band(rng, lambda r: round(float(r.uniform(0.65, 1.8)) * k_u, 4),
@@ -145,8 +144,6 @@ def _flc_band(rng) -> dict:
 
 
 def _fsc_band(rng) -> dict:
-    from .chapter5 import fsc_step, ranges_around
-
     def make(r):
         g = ranges_around(float(r.uniform(0.8, 1.3)), float(r.uniform(1.5, 3.0)))
         return tuple(tuple(round(float(v), 6) for v in row) for row in g)
@@ -166,11 +163,6 @@ _DESIRED = tuple(float(v) for v in thesis.DESIRED_DEG)
 
 
 def _variants() -> dict:
-    # imported here: the chapters' specs (these modules import nothing from this one)
-    from .chapter3 import PID_SPEC, _gains
-    from .chapter4 import FLC_SPEC
-    from .chapter5 import FSC_SPEC
-
     band = ("design",)
     return {
         "ex-2-1-1": Variant({"q1_deg": 0.0}, lambda rng: {"q1_deg": _pick(
