@@ -158,3 +158,12 @@ def test_the_roster_wins_over_a_forged_student_id(tmp_path):
     rows = grade_folder(tmp_path / "sub", assignment, roster={"x.ipynb": "s-002"})
     assert [(r.student_id, r.result) for r in rows] == [("s-002", "error"), ("s-002", "fail")]
     assert "roster" in rows[0].message
+
+
+def test_joint_1_alone_is_the_five_joint_runs_joint_1():
+    """ex-3-4-1's variant runs joint 1 alone: with kp_scale = 1 that run gives the page's
+    five-joint figure (the loops of independent joint control do not interact)."""
+    from lynxlab.exercises.chapter3 import _ijc_overshoot_scaled, ijc_overshoot
+
+    assert _ijc_overshoot_scaled(1.0) == pytest.approx(ijc_overshoot(1.0), rel=1e-9)
+    assert ijc_overshoot(1.3) > ijc_overshoot(1.0) > ijc_overshoot(0.7)

@@ -10,11 +10,12 @@ from __future__ import annotations
 import functools
 from dataclasses import replace
 
-from ..checks import frozen_mapping, real_array
+from ..checks import frozen_mapping, real_array, real_scalar
 from ..engine import LoadStep
 from ..feedforward import LoadFeedforward
-from ..ijc import course_pid_gains, load_deviation_deg
-from ..motor import THESIS_MOTOR
+from .. import thesis
+from ..ijc import course_pid_gains, ijc_metrics, load_deviation_deg, run_ijc
+from ..motor import LYNX6_MOTORS, THESIS_MOTOR
 from ..pid import PID, ParallelPID
 from ..tuning import ziegler_nichols_reaction, ziegler_nichols_ultimate
 from ..viz.pid_tuner import default_settings
@@ -23,7 +24,7 @@ from .checks import band_message, gear_factor, rubric, section
 from .runs import pid_metrics
 
 __all__ = ["EXERCISES", "PID_SPEC", "pid_step_metrics", "p_load_error", "compensator_gain",
-           "ideal_times", "ultimate", "reaction_kp"]
+           "ideal_times", "ultimate", "reaction_kp", "ijc_overshoot"]
 
 _DIR = "book/03_pid_control/"
 _m = THESIS_MOTOR
@@ -183,15 +184,34 @@ _S33 = (
 _s = section(_DIR + "04_independent_joint_control.ipynb")
 
 
-def _ijc_overshoot() -> float:
-    return float(pid_metrics()[0].overshoot_pct)
+def ijc_overshoot(kp_scale: float = 1.0) -> float:
+    """The base joint's overshoot (%) in the independent-joint-control move with its Kp
+    scaled by ``kp_scale`` (ex-3-4-1; 1: the page's run). The joints' loops do not interact,
+    so joint 1 is run alone (home -> its Chapter 6 target, 3 s at 1 kHz, as ``run_ijc``).
+
+    Parameters
+    ----------
+    kp_scale : float
+        Factor on joint 1's course Kp, > 0.
+    """
+    f = real_scalar("kp_scale", kp_scale, positive=True)
+    if f == 1.0:
+        return float(pid_metrics()[0].overshoot_pct)
+    return _ijc_overshoot_scaled(f)
+
+
+@functools.lru_cache(maxsize=256)
+def _ijc_overshoot_scaled(f: float) -> float:
+    motor = LYNX6_MOTORS[0]
+    g = course_pid_gains((motor,))
+    ctl = PID(f * float(g.Kp[0]), float(g.Ki[0]), float(g.Kd[0]))
+    run = run_ijc(ctl, motors=(motor,), target_deg=(thesis.DESIRED_DEG[0],))
+    return float(ijc_metrics(run)[0].overshoot_pct)
 
 
 _S34 = (
     _s("ex-3-4-1", "Overshoot of the base joint", "computation", "value",
-       _ijc_overshoot, unit="%", rtol=1e-2,
-       fixed=("read from the section's five-joint run; a linear loop's overshoot does not depend "
-              "on the step, and 3.5-1 asks for a design of each student's own")),
+       ijc_overshoot, unit="%", rtol=1e-2),
     _s("ex-3-4-2", "Why four joints look alike", "interpretation", "rubric",
        rubric("Notes that joints 1-4 use the same Table 2.2 motor model and the same "
               "root-locus design, so their loops are identical transfer functions.",

@@ -557,7 +557,7 @@ def band_message(metrics, band) -> tuple:
     band : mapping
         Figure name -> ``(lo, hi)``.
     """
-    units = {"overshoot_pct": ("overshoot", "%", ".2f"), "rise_time": ("rise time", "s", ".3f")}
+    units = {"overshoot_pct": ("overshoot", "%", ".2f"), "rise_time": ("rise time", "s", ".4f")}
     got, want, ok = [], [], True
     for key, (lo, hi) in dict(band).items():
         name, unit, fmt = units[key]

@@ -190,6 +190,8 @@ def _variants() -> dict:
         "ex-3-2-2": Variant(_PAGE_MOTOR, _motor, _MOTOR_UNITS),
         "ex-3-2-3": Variant(_PAGE_MOTOR, _motor, _MOTOR_UNITS),
         "ex-3-3-1": Variant(_PAGE_MOTOR, _motor, _MOTOR_UNITS),
+        "ex-3-4-1": Variant({"kp_scale": 1.0}, lambda rng: {"kp_scale": _pick(
+            rng, [v / 100 for v in range(60, 161, 5) if abs(v - 100) >= 10])}, {"kp_scale": ""}),
         "ex-3-5-1": Variant(_page_band(PID_SPEC), _pid_band, _BAND_UNITS, band),
         "ex-4-1-1": Variant({"T": 18.0}, _temperature, {"T": "°C"}),
         "ex-4-1-2": Variant({"b": 10.0}, lambda rng: {"b": _pick(
