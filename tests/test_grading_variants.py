@@ -167,3 +167,15 @@ def test_joint_1_alone_is_the_five_joint_runs_joint_1():
 
     assert _ijc_overshoot_scaled(1.0) == pytest.approx(ijc_overshoot(1.0), rel=1e-9)
     assert ijc_overshoot(1.3) > ijc_overshoot(1.0) > ijc_overshoot(0.7)
+
+
+def test_joint_1_alone_gives_the_chapters_flc_and_pid_overshoots():
+    """ex-6-2-2's variant runs joint 1 alone to another target: at the chapter's 120° that
+    run gives the five-joint studies' figures; the FLC's overshoot changes with the step."""
+    from lynxlab.exercises.chapter6 import _joint1_overshoots
+    from lynxlab.exercises.runs import flc_metrics, pid_metrics
+
+    flc, pid = _joint1_overshoots(120.0)
+    assert flc == pytest.approx(flc_metrics()[0].overshoot_pct, rel=1e-9)
+    assert pid == pytest.approx(pid_metrics()[0].overshoot_pct, rel=1e-9)
+    assert abs(_joint1_overshoots(90.0)[0] - flc) > 1.0

@@ -10,10 +10,10 @@ from __future__ import annotations
 import functools
 from dataclasses import replace
 
+from .. import thesis
 from ..checks import frozen_mapping, real_array, real_scalar
 from ..engine import LoadStep
 from ..feedforward import LoadFeedforward
-from .. import thesis
 from ..ijc import course_pid_gains, ijc_metrics, load_deviation_deg, run_ijc
 from ..motor import LYNX6_MOTORS, THESIS_MOTOR
 from ..pid import PID, ParallelPID

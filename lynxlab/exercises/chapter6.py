@@ -10,8 +10,10 @@ import functools
 import math
 
 from .. import thesis
+from ..checks import real_scalar
 from ..feedforward import LoadFeedforward
-from ..ijc import course_pid_gains
+from ..fuzzy import thesis_flc
+from ..ijc import course_pid, course_pid_gains, ijc_metrics, run_ijc
 from ..motor import LYNX6_MOTORS
 from ..pid import PID
 from ..results import check_claims
@@ -19,7 +21,7 @@ from ..results.case_study import scaled_load_deviation
 from .checks import rubric, section
 from .runs import case_study, flc_metrics, motor5_study, pid_metrics
 
-__all__ = ["EXERCISES", "wrist_deviation", "thesis_torque"]
+__all__ = ["EXERCISES", "wrist_deviation", "thesis_torque", "os_reduction_motor1"]
 
 _DIR = "book/06_results/"
 _TORQUE = -0.01  # N m, the page's load step
@@ -86,9 +88,30 @@ def _flc_pid_metrics() -> tuple:
     return flc_metrics(), pid_metrics()
 
 
-def _os_reduction_motor1() -> float:
-    flc, pid = (m[0].overshoot_pct for m in _flc_pid_metrics())
+def os_reduction_motor1(target_deg: float = thesis.DESIRED_DEG[0]) -> float:
+    """100 (1 - OS_FLC / OS_PID) on motor 1 (%) for a move from home to ``target_deg``
+    (ex-6-2-2; default the chapter's 120°). The joints do not interact, so joint 1 is run
+    alone for another target (the FLC is not linear: its overshoot depends on the step).
+
+    Parameters
+    ----------
+    target_deg : float
+        Joint 1's target in degrees.
+    """
+    t = real_scalar("target_deg", target_deg)
+    if t == float(thesis.DESIRED_DEG[0]):
+        flc, pid = (m[0].overshoot_pct for m in _flc_pid_metrics())
+    else:
+        flc, pid = _joint1_overshoots(t)
     return 100.0 * (1.0 - flc / pid)
+
+
+@functools.lru_cache(maxsize=256)
+def _joint1_overshoots(target_deg: float) -> tuple:
+    """(FLC, PID) overshoots (%) of joint 1 run alone to ``target_deg``."""
+    motors = LYNX6_MOTORS[:1]
+    return tuple(float(ijc_metrics(run_ijc(c, motors=motors, target_deg=(target_deg,)))[0]
+                       .overshoot_pct) for c in (thesis_flc(), course_pid(motors)))
 
 
 _S62 = (
@@ -96,8 +119,7 @@ _S62 = (
        lambda: float(_flc_pid_metrics()[0][0].rise_time), unit="s", rtol=2e-2,
        fixed="read from the chapter's five-joint FLC study"),
     _s("ex-6-2-2", "Overshoot reduction, motor 1", "computation", "value",
-       _os_reduction_motor1, unit="%", rtol=2e-2, atol=0.1,
-       fixed="read from the chapter's five-joint FLC and PID studies"),
+       os_reduction_motor1, unit="%", rtol=2e-2, atol=0.1),
     _s("ex-6-2-3", "Is 'the FLC is better' supported?", "interpretation", "rubric",
        rubric("Names the figures in which the FLC beats the PID and those in which it does "
               "not, per joint, from Tables 6.3 and 6.4 as recomputed.",

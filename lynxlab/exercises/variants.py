@@ -211,6 +211,9 @@ def _variants() -> dict:
         "ex-5-3-1": Variant(_page_band(FSC_SPEC), _fsc_band, _BAND_UNITS, band),
         "ex-6-1-1": Variant({"d": -0.01}, lambda rng: {"d": round(float(
             rng.uniform(-0.03, -0.003)), 4)}, {"d": "N m"}),
+        "ex-6-2-2": Variant({"target_deg": float(thesis.DESIRED_DEG[0])}, lambda rng: {
+            "target_deg": _pick(rng, [v for v in range(70, 171, 5) if abs(v - 120) >= 10])},
+            {"target_deg": "deg"}),
         "ex-6-1-2": Variant({"dev_deg": thesis.CH6_DISTURBANCE["theta1_without_ff_deg"]},
                             lambda rng: {"dev_deg": round(float(rng.uniform(0.2, 2.0)), 2)},
                             {"dev_deg": "deg"}),
