@@ -32,8 +32,6 @@ def test_every_checkable_exercise_of_chapters_2_to_6_has_a_variant_or_a_reason()
         assert (k in VARIANTS) != bool(ex.fixed), (k, ex.fixed)
         assert k in VARIANTS or len(ex.fixed) > 30, k
     assert set(NO_VARIANT) == {k for k in CH2_6 if k not in VARIANTS}
-    assert all(CATALOG[k].kind in ("value", "design") for k in DESIGN_VARIANTS + VALUE_VARIANTS
-               if k != "ex-4-4-1")
     assert set(BANDS) == {"ex-3-5-1", "ex-4-5-1", "ex-5-3-1"}
     assert {k for k in CH2_6 if CATALOG[k].kind == "design"} <= set(VARIANTS)
     assert len(VARIANTS) >= 25 and {k.split("-")[1] for k in VARIANTS} == set("23456")

@@ -24,7 +24,8 @@ from .checks import band_message, gear_factor, rubric, section
 from .runs import pid_metrics
 
 __all__ = ["EXERCISES", "PID_SPEC", "pid_step_metrics", "p_load_error", "compensator_gain",
-           "ideal_times", "ultimate", "reaction_kp", "ijc_overshoot"]
+           "ideal_times", "ultimate", "reaction_kp", "ijc_overshoot",
+           "ff_reduction"]
 
 _DIR = "book/03_pid_control/"
 _m = THESIS_MOTOR
@@ -150,14 +151,24 @@ _S32 = (
 _s = section(_DIR + "03_feedforward.ipynb")
 
 
-@functools.cache
-def _ff_reduction() -> float:
+@functools.lru_cache(maxsize=64)
+def ff_reduction(dt: float = 1e-3) -> float:
+    """By what factor ``LoadFeedforward`` reduces the deviation caused by the page's -0.01 N m
+    load step (without / with), with the loop sampled every ``dt`` s (ex-3-3-2; the
+    page's 1 ms).
+
+    Parameters
+    ----------
+    dt : float
+        The sample time in s, > 0.
+    """
+    dt = real_scalar("dt", dt, positive=True)
     Kp, Ki, Kd = _gains()
 
     def make():
         return PID(Kp, Ki, Kd)
 
-    kw = dict(motors=(_m,), target_deg=(120.0,), t_end=2.0)
+    kw = dict(motors=(_m,), target_deg=(120.0,), t_end=2.0, dt=dt)
     load = [LoadStep(1.0, _D)]
     _, _, d0 = load_deviation_deg(make, load, **kw)
     _, _, d1 = load_deviation_deg(make, load, feedforward=LoadFeedforward(_m), **kw)
@@ -168,9 +179,7 @@ _S33 = (
     _s("ex-3-3-1", "The static gain of the ideal compensator", "derivation", "value",
        compensator_gain, unit="V/(N m)", rtol=1e-4, factors=gear_factor(_m)),
     _s("ex-3-3-2", "How much the feedforward removes", "computation", "value",
-       _ff_reduction, unit="", rtol=2e-2,
-       fixed=("the ratio does not depend on the load (the loop is linear) and the page studies "
-              "its dependence on the sample time itself")),
+       ff_reduction, unit="", rtol=2e-2),
     _s("ex-3-3-3", "Why a residual is left", "interpretation", "rubric",
        rubric("Notes that the compensator acts one sample after the load appears (the "
               "controller sees the load at the next sampling instant).",

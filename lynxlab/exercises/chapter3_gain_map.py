@@ -13,13 +13,14 @@ import functools
 
 import numpy as np
 
-from ..checks import readonly
+from ..checks import readonly, real_scalar
 from ..ijc import course_pid_gains
 from ..motor import LYNX6_MOTORS
 from ..tuning.gain_map import GainMap, gain_map, stability_limit_kp
 from .checks import rubric, section
 
-__all__ = ["EXERCISES", "section_map", "design_gains", "KP_AXIS", "KD_AXIS", "LIMIT_ATOL"]
+__all__ = ["EXERCISES", "section_map", "design_gains", "boundaries", "KP_AXIS", "KD_AXIS",
+           "LIMIT_ATOL"]
 
 _s = section("book/03_pid_control/07_gain_map.ipynb")
 
@@ -72,16 +73,26 @@ def _row_limit() -> list:
 LIMIT_ATOL = 0.5 * float(KP_AXIS[1] - KP_AXIS[0])
 
 
-def _boundaries_at_kd0() -> list:
-    """[Kp limit continuous, sampled at 1 kHz (V/rad), % the sampled one falls short] at Kd=0.
+def boundaries(Kd: float = 0.0) -> list:
+    """[Kp limit continuous, sampled at 1 kHz (V/rad), % the sampled one falls short] at
+    ``Kd`` (ex-3-7-3; the page's Kd = 0).
 
     The true limits, by bisection on the closed-loop poles
     (:func:`lynxlab.tuning.gain_map.stability_limit_kp`), not the grid's first unstable
-    point; the continuous one is eq. 3.7's critical gain with the design's small ``Ki``.
+    point; the continuous one is eq. 3.7's critical gain with the design's small ``Ki``
+    (the sampled one at the map's 1 ms, without computing the map).
+
+    Parameters
+    ----------
+    Kd : float
+        The derivative gain in V s/rad, >= 0.
     """
+    Kd = real_scalar("Kd", Kd)
+    if Kd < 0:
+        raise ValueError(f"Kd must be >= 0 V s/rad, got {Kd!r}")
     Ki = design_gains()[1]
-    cont = stability_limit_kp(LYNX6_MOTORS[0], Ki, 0.0)
-    samp = stability_limit_kp(LYNX6_MOTORS[0], Ki, 0.0, dt=float(section_map().dt))
+    cont = stability_limit_kp(LYNX6_MOTORS[0], Ki, Kd)
+    samp = stability_limit_kp(LYNX6_MOTORS[0], Ki, Kd, dt=1e-3)
     return [cont, samp, 100.0 * (1.0 - samp / cont)]
 
 
@@ -100,7 +111,6 @@ EXERCISES = (
               "crossover, so the fast poles and the first overshoot are unchanged.",
               "Adds that at small Kp the zero moves out and the slow pair shapes the "
               "response.")),
-    _s("ex-3-7-3", "The two stability limits at Kd = 0", "computation", "value",
-       _boundaries_at_kd0, unit="[V/rad, V/rad, %]", atol=LIMIT_ATOL, rtol=0.0,
-       fixed="read against the section's gain map, whose grid sets the tolerance"),
+    _s("ex-3-7-3", "The two stability limits on a Kd row", "computation", "value",
+       boundaries, unit="[V/rad, V/rad, %]", atol=LIMIT_ATOL, rtol=0.0),
 )

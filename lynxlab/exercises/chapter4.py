@@ -11,6 +11,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from .. import thesis
 from ..checks import frozen_mapping, real_scalar
 from ..fuzzy import Term, Variable, sets
 from ..fuzzy.examples import worked_example
@@ -21,7 +22,7 @@ from ..viz.flc_tuner import evaluate as evaluate_flc_tuner
 from .checks import band_message, rubric, section
 
 __all__ = ["EXERCISES", "FLC_SPEC", "no_fire_share", "fuzzify_temperature", "flc_step_metrics",
-           "cold_and_warm_peak", "rule_count"]
+           "cold_and_warm_peak", "rule_count", "table_c2_count"]
 
 _DIR = "book/04_fuzzy_logic_control/"
 
@@ -109,6 +110,23 @@ _s = section(_DIR + "03_thesis_flc.ipynb")
 _GRID = (np.linspace(-160, 160, 321), np.linspace(-100, 100, 201))
 
 
+def table_c2_count(term: str | None = None) -> int:
+    """How many of the 49 cells of Table C.2 hold the consequent ``term`` (None: hold no
+    rule, the page's question) (ex-4-3-1).
+
+    Parameters
+    ----------
+    term : str, optional
+        One of NB, NM, NS, ZE, PS, PM, PB.
+    """
+    if term is None:
+        return len(no_fire_cells())
+    terms = ("NB", "NM", "NS", "ZE", "PS", "PM", "PB")
+    if term not in terms:
+        raise ValueError(f"term must be one of {terms} or None, got {term!r}")
+    return sum(v == term for v in thesis.TABLE_C_2.values())
+
+
 def no_fire_share(overlap: float = 1.0) -> float:
     """Share of the page's (E, ΔE) grid where no Table C.2 rule fires, for ``overlap``.
 
@@ -136,9 +154,8 @@ def _smallest_overlap() -> float:
 
 
 _S43 = (
-    _s("ex-4-3-1", "Empty cells of Table C.2", "computation", "integer",
-       lambda: len(no_fire_cells()),
-       fixed="a count read from the thesis's Table C.2"),
+    _s("ex-4-3-1", "Counting cells of Table C.2", "computation", "integer",
+       table_c2_count),
     _s("ex-4-3-2", "How much of the plane is rule-free", "computation", "value",
        no_fire_share, unit="(fraction)", atol=2e-3, rtol=0.0),
     _s("ex-4-3-3", "Shrink the no-fire region to nothing", "design", "value",

@@ -190,12 +190,19 @@ def _variants() -> dict:
         "ex-3-2-2": Variant(_PAGE_MOTOR, _motor, _MOTOR_UNITS),
         "ex-3-2-3": Variant(_PAGE_MOTOR, _motor, _MOTOR_UNITS),
         "ex-3-3-1": Variant(_PAGE_MOTOR, _motor, _MOTOR_UNITS),
+        "ex-3-3-2": Variant({"dt": 1e-3}, lambda rng: {"dt": _pick(
+            rng, (2e-3, 1.5e-3, 8e-4, 6e-4, 5e-4, 4e-4, 3e-4, 2.5e-3, 2e-4))}, {"dt": "s"}),
         "ex-3-4-1": Variant({"kp_scale": 1.0}, lambda rng: {"kp_scale": _pick(
             rng, [v / 100 for v in range(60, 161, 5) if abs(v - 100) >= 10])}, {"kp_scale": ""}),
         "ex-3-5-1": Variant(_page_band(PID_SPEC), _pid_band, _BAND_UNITS, band),
+        "ex-3-7-3": Variant({"Kd": 0.0}, lambda rng: {"Kd": _pick(
+            rng, [v / 100 for v in range(5, 46, 5) if v != 25])}, {"Kd": "V s/rad"}),
         "ex-4-1-1": Variant({"T": 18.0}, _temperature, {"T": "°C"}),
         "ex-4-1-2": Variant({"b": 10.0}, lambda rng: {"b": _pick(
             rng, [v for v in range(3, 21) if v != 10])}, {"b": "°C"}),
+        "ex-4-3-1": Variant({"term": None}, lambda rng: {"term": ("NB", "NM", "NS", "ZE", "PS",
+                                                                 "PM", "PB")[int(rng.integers(7))]},
+                            {"term": ""}),
         "ex-4-3-2": Variant({"overlap": 1.0}, lambda rng: {"overlap": round(float(
             rng.uniform(0.6, 0.95)), 2)}, {"overlap": "peak spacings"}),
         "ex-4-4-1": Variant({"n": 7}, lambda rng: {"n": int(_pick(rng, (3, 5, 9, 11)))},
@@ -354,8 +361,11 @@ class VariantData:
         who = f"for student {self.student}" if self.student else "the page's data"
         items = []
         for k, v in dict(self.data).items():
-            val = ", ".join(f"{x:g}" for x in v) if isinstance(v, tuple) else f"{v:g}"
-            val = f"[{val}]" if isinstance(v, tuple) else val
+            if v is None or isinstance(v, str):
+                val = "none" if v is None else v
+            else:
+                val = ", ".join(f"{x:g}" for x in v) if isinstance(v, tuple) else f"{v:g}"
+                val = f"[{val}]" if isinstance(v, tuple) else val
             items.append(f"{k} = {val} {self.units.get(k, '')}".rstrip())
         return f"Data of {self.exercise_id} ({who}): " + "; ".join(items)
 
