@@ -9,6 +9,8 @@ from __future__ import annotations
 import functools
 import math
 
+import numpy as np
+
 from .. import thesis
 from ..checks import real_scalar
 from ..feedforward import LoadFeedforward
@@ -21,7 +23,8 @@ from ..results.case_study import scaled_load_deviation
 from .checks import rubric, section
 from .runs import case_study, flc_metrics, motor5_study, pid_metrics
 
-__all__ = ["EXERCISES", "wrist_deviation", "thesis_torque", "os_reduction_motor1"]
+__all__ = ["EXERCISES", "wrist_deviation", "thesis_torque", "os_reduction_motor1",
+           "crossing_time", "flc_rise_time", "flc_average_overshoot"]
 
 _DIR = "book/06_results/"
 _TORQUE = -0.01  # N m, the page's load step
@@ -114,10 +117,62 @@ def _joint1_overshoots(target_deg: float) -> tuple:
                        .overshoot_pct) for c in (thesis_flc(), course_pid(motors)))
 
 
+def crossing_time(t, y, level: float) -> float:
+    """The first time ``y`` reaches ``level``, interpolated linearly between the two samples
+    around the crossing (NaN if it never does).
+
+    Parameters
+    ----------
+    t, y : array_like
+        Time (s) and the signal, same length.
+    level : float
+        The level to cross (``y[0]`` below it).
+    """
+    t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
+    above = np.flatnonzero(y >= level)
+    if above.size == 0:
+        return math.nan
+    i = int(above[0])
+    if i == 0:
+        return float(t[0])
+    return float(t[i - 1] + (level - y[i - 1]) * (t[i] - t[i - 1]) / (y[i] - y[i - 1]))
+
+
+@functools.lru_cache(maxsize=256)
+def flc_rise_time(target_deg: float = float(thesis.DESIRED_DEG[0])) -> float:
+    """The FLC's 10-90 % rise time (s) on the base joint for a move from home to
+    ``target_deg``, the crossings interpolated between samples (ex-6-2-1; the page prints
+    the sampled figure for 120°). Joint 1 is run alone (the joints do not interact).
+
+    Parameters
+    ----------
+    target_deg : float
+        Joint 1's target in degrees.
+    """
+    target = real_scalar("target_deg", target_deg)
+    run = run_ijc(thesis_flc(), motors=LYNX6_MOTORS[:1], target_deg=(target,))
+    y, r = np.asarray(run.theta[:, 0]), math.radians(target)
+    return crossing_time(run.t, y, 0.9 * r) - crossing_time(run.t, y, 0.1 * r)
+
+
+def flc_average_overshoot(joints=(1, 2, 3, 4, 5)) -> float:
+    """The FLC's overshoot averaged over ``joints`` (1-5) of the chapter's comparison, as a
+    fraction (ex-6-4-1; the page's: all five).
+
+    Parameters
+    ----------
+    joints : sequence of int
+        Joint numbers 1-5, each at most once.
+    """
+    idx = [int(j) - 1 for j in joints]
+    if not idx or len(set(idx)) != len(idx) or not all(0 <= i < 5 for i in idx):
+        raise ValueError(f"joints must be distinct joint numbers 1-5, got {joints!r}")
+    return float(np.mean(case_study().array("FLC")[idx, 0]) / 100.0)
+
+
 _S62 = (
-    _s("ex-6-2-1", "The FLC's rise time on the base joint", "computation", "value",
-       lambda: float(_flc_pid_metrics()[0][0].rise_time), unit="s", rtol=2e-2,
-       fixed="read from the chapter's five-joint FLC study"),
+    _s("ex-6-2-1", "The FLC's rise time on the base joint, between samples", "computation",
+       "value", flc_rise_time, unit="s", rtol=1e-3),
     _s("ex-6-2-2", "Overshoot reduction, motor 1", "computation", "value",
        os_reduction_motor1, unit="%", rtol=2e-2, atol=0.1),
     _s("ex-6-2-3", "Is 'the FLC is better' supported?", "interpretation", "rubric",
@@ -167,8 +222,7 @@ def _averages(name: str) -> tuple:
 
 _S64 = (
     _s("ex-6-4-1", "Average overshoot of the FLC", "computation", "value",
-       lambda: _averages("FLC")[0] / 100.0, unit="(fraction)", rtol=2e-2,
-       fixed="read from the chapter's complete five-joint comparison"),
+       flc_average_overshoot, unit="(fraction)", rtol=2e-2),
     _s("ex-6-4-2", "Centring the supervisor's ranges", "interpretation", "rubric",
        rubric("Reads the table of FSC(ZN), FSC(course) and PID overshoots and rise times.",
               "Explains that the supervisor moves the gains inside a range, so its response is "

@@ -104,6 +104,12 @@ def _links(rng) -> dict:
             "a3": round(float(rng.uniform(0.08, 0.16)), 3)}
 
 
+def _joints(rng) -> dict:
+    """Two to four of the five joints, in order."""
+    k = int(rng.integers(2, 5))
+    return {"joints": tuple(int(j) + 1 for j in sorted(rng.choice(5, size=k, replace=False)))}
+
+
 def _pick(rng, values) -> float:
     return float(values[int(rng.integers(len(values)))])
 
@@ -218,6 +224,10 @@ def _variants() -> dict:
         "ex-5-3-1": Variant(_page_band(FSC_SPEC), _fsc_band, _BAND_UNITS, band),
         "ex-6-1-1": Variant({"d": -0.01}, lambda rng: {"d": round(float(
             rng.uniform(-0.03, -0.003)), 4)}, {"d": "N m"}),
+        "ex-6-2-1": Variant({"target_deg": float(thesis.DESIRED_DEG[0])}, lambda rng: {
+            "target_deg": _pick(rng, [v for v in range(80, 171, 5) if abs(v - 120) >= 10])},
+            {"target_deg": "deg"}),
+        "ex-6-4-1": Variant({"joints": (1, 2, 3, 4, 5)}, _joints, {"joints": ""}),
         "ex-6-2-2": Variant({"target_deg": float(thesis.DESIRED_DEG[0])}, lambda rng: {
             "target_deg": _pick(rng, [v for v in range(70, 171, 5) if abs(v - 120) >= 10])},
             {"target_deg": "deg"}),
