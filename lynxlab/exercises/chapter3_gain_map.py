@@ -19,8 +19,8 @@ from ..motor import LYNX6_MOTORS
 from ..tuning.gain_map import GainMap, gain_map, stability_limit_kp
 from .checks import rubric, section
 
-__all__ = ["EXERCISES", "section_map", "design_gains", "boundaries", "KP_AXIS", "KD_AXIS",
-           "LIMIT_ATOL"]
+__all__ = ["EXERCISES", "section_map", "design_gains", "boundaries", "row_limit", "KP_AXIS",
+           "KD_AXIS", "LIMIT_ATOL"]
 
 _s = section("book/03_pid_control/07_gain_map.ipynb")
 
@@ -57,12 +57,23 @@ def section_map() -> GainMap:
                     step_rad=1.0, t_end=2.0)
 
 
-def _row_limit() -> list:
-    """[largest grid Kp on the design's Kd row with overshoot < 20 % (V/rad), % above Kp0]."""
+def row_limit(threshold: float = 20.0) -> list:
+    """[largest grid Kp on the design's Kd row with overshoot < ``threshold`` % (V/rad), % above
+    Kp0] (ex-3-7-1; the page's 20 %).
+
+    Parameters
+    ----------
+    threshold : float
+        The overshoot bound in %, above the row's smallest overshoot.
+    """
+    threshold = real_scalar("threshold", threshold, positive=True)
     gm = section_map()
     Kp0, _, Kd0 = design_gains()
     row = gm.overshoot_pct[np.argmin(np.abs(gm.Kd - Kd0))]
-    kp = float(gm.Kp[np.flatnonzero(row < 20.0).max()])  # NaN cells compare False
+    below = np.flatnonzero(row < threshold)  # NaN cells compare False
+    if below.size == 0:
+        raise ValueError(f"threshold must exceed the row's smallest overshoot, got {threshold!r}")
+    kp = float(gm.Kp[below.max()])
     return [kp, 100.0 * (kp / Kp0 - 1.0)]
 
 
@@ -98,9 +109,7 @@ def boundaries(Kd: float = 0.0) -> list:
 
 EXERCISES = (
     _s("ex-3-7-1", "How far Kp can go on the design's row", "computation", "value",
-       _row_limit, unit="[V/rad, %]", atol=0.1, rtol=0.0,
-       fixed=("read from the section's 50 x 50 gain map (2500 runs); a map per student would take "
-              "minutes each")),
+       row_limit, unit="[V/rad, %]", atol=0.1, rtol=0.0),
     _s("ex-3-7-2", "The map without the integral term", "interpretation", "rubric",
        rubric("Computes the PD map with gain_map(motor, Kp_axis, Kd_axis, Ki=0.0) and "
               "compares the overshoot cell by cell (|difference| > 5 points).",

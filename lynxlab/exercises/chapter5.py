@@ -55,7 +55,8 @@ def s_centroid(slope: float = 15.0) -> float:
 _S51 = (
     _s("ex-5-1-1", "The supervisor at rest", "derivation", "value",
        lambda: supervisor_outputs(0.0, 0.0), unit="", atol=2e-3, rtol=0.0,
-       fixed="'at rest' is the one state e = de = 0; 5.1-2 varies the state per student"),
+       fixed=("'at rest' is the one state e = de = 0 (the answer is read off the rule tables, "
+              "as the page's rule check does); 5.1-2 varies the state per student")),
     _s("ex-5-1-2", "The supervisor far from the target", "computation", "value",
        supervisor_outputs, unit="", atol=2e-3, rtol=0.0),
     _s("ex-5-1-3", "Reading the rule tables", "interpretation", "rubric",

@@ -202,7 +202,8 @@ _S63 = (
     _s("ex-6-3-1", "Overshoot and settling-time reductions", "computation", "value",
        lambda: [_reduction("overshoot_pct"), _reduction("settling_time")], unit="%",
        rtol=2e-2, atol=0.1,
-       fixed="read from the chapter's motor-5 study"),
+       fixed=("the chapter's motor-5 study (both controllers, 8 s of runs) prints these "
+              "reductions; no cheap per-student change of it keeps the question's sense")),
     _s("ex-6-3-2", "Which baseline is fair?", "interpretation", "rubric",
        rubric("Explains that a reduction is relative to a baseline, and that the thesis's "
               "baseline (Ziegler-Nichols) overshoots a lot.",
