@@ -177,3 +177,13 @@ def test_joint_1_alone_gives_the_chapters_flc_and_pid_overshoots():
     assert flc == pytest.approx(flc_metrics()[0].overshoot_pct, rel=1e-9)
     assert pid == pytest.approx(pid_metrics()[0].overshoot_pct, rel=1e-9)
     assert abs(_joint1_overshoots(90.0)[0] - flc) > 1.0
+
+
+def test_each_overshoot_bound_of_ex_3_7_1_gives_its_own_grid_kp():
+    """The grid is coarse: a bound between the same two grid overshoots gives the same Kp,
+    so the drawn bounds must each land on another grid point (and none on the page's)."""
+    from lynxlab.exercises.chapter3_gain_map import row_limit
+
+    bounds = {student_data("ex-3-7-1", f"s-{i:03d}")["threshold"] for i in range(40)}
+    kps = [row_limit(b)[0] for b in sorted(bounds | {20.0})]
+    assert len(set(kps)) == len(kps) and len(bounds) >= 6

@@ -201,8 +201,10 @@ def _variants() -> dict:
         "ex-3-4-1": Variant({"kp_scale": 1.0}, lambda rng: {"kp_scale": _pick(
             rng, [v / 100 for v in range(60, 161, 5) if abs(v - 100) >= 10])}, {"kp_scale": ""}),
         "ex-3-5-1": Variant(_page_band(PID_SPEC), _pid_band, _BAND_UNITS, band),
+        # bounds between the row's grid overshoots above 20 %: each gives another grid Kp
         "ex-3-7-1": Variant({"threshold": 20.0}, lambda rng: {"threshold": _pick(
-            rng, (10.0, 12.5, 15.0, 17.5, 25.0, 30.0, 35.0, 40.0))}, {"threshold": "%"}),
+            rng, (24.5, 29.0, 33.0, 37.0, 41.0, 44.0, 48.0, 51.0, 54.0, 57.0))},
+            {"threshold": "%"}),
         "ex-3-7-3": Variant({"Kd": 0.0}, lambda rng: {"Kd": _pick(
             rng, [v / 100 for v in range(5, 46, 5) if v != 25])}, {"Kd": "V s/rad"}),
         "ex-4-1-1": Variant({"T": 18.0}, _temperature, {"T": "°C"}),
