@@ -187,3 +187,17 @@ def test_each_overshoot_bound_of_ex_3_7_1_gives_its_own_grid_kp():
     bounds = {student_data("ex-3-7-1", f"s-{i:03d}")["threshold"] for i in range(40)}
     kps = [row_limit(b)[0] for b in sorted(bounds | {20.0})]
     assert len(set(kps)) == len(kps) and len(bounds) >= 6
+
+
+def test_the_worked_example_exercises_share_one_students_inputs():
+    """ex-4-2-2 and ex-4-2-3 build on ex-4-2-1's memberships: one student gets the same
+    inputs in all three, and the page's are the thesis's (its four rules fire for all)."""
+    from lynxlab import thesis
+
+    for s in ("s-001", "s-002", "s-003"):
+        data = {k: student_data(k, s) for k in ("ex-4-2-1", "ex-4-2-2", "ex-4-2-3")}
+        assert len({tuple(sorted(d.items())) for d in data.values()}) == 1
+        a2, a3, b2, b3 = reference_for("ex-4-2-1", s)
+        assert min(a2, a3, b2, b3) > 0  # the same four rules fire
+    assert student_data("ex-4-2-1", None) == {"x1": thesis.SECTION_4_3_3["x1"],
+                                              "x2": thesis.SECTION_4_3_3["x2"]}

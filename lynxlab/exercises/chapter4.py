@@ -14,7 +14,8 @@ import numpy as np
 from .. import thesis
 from ..checks import frozen_mapping, real_scalar
 from ..fuzzy import Term, Variable, sets
-from ..fuzzy.examples import worked_example
+from ..fuzzy.examples import example_system
+from ..fuzzy.fast import FastMamdani
 from ..fuzzy.flc import no_fire_cells, thesis_flc_system
 from ..fuzzy.pid_structures import rule_counts
 from ..viz.flc_tuner import FLCSettings
@@ -22,7 +23,8 @@ from ..viz.flc_tuner import evaluate as evaluate_flc_tuner
 from .checks import band_message, rubric, section
 
 __all__ = ["EXERCISES", "FLC_SPEC", "no_fire_share", "fuzzify_temperature", "flc_step_metrics",
-           "cold_and_warm_peak", "rule_count", "table_c2_count"]
+           "cold_and_warm_peak", "rule_count", "table_c2_count", "worked_memberships",
+           "worked_weights", "worked_centroid"]
 
 _DIR = "book/04_fuzzy_logic_control/"
 
@@ -83,26 +85,60 @@ _S41 = (
 _s = section(_DIR + "02_inference_and_worked_example.ipynb")
 
 
-@functools.cache
-def _worked() -> dict:
-    return worked_example()
+_X1, _X2 = float(thesis.SECTION_4_3_3["x1"]), float(thesis.SECTION_4_3_3["x2"])
+
+
+def worked_memberships(x1: float = _X1, x2: float = _X2) -> np.ndarray:
+    """[A2, A3, B2, B3] of the §4.3.3 system's inputs at ``x1``, ``x2`` (ex-4-2-1; the
+    page's are the thesis's 0.1 and 0.2).
+
+    Parameters
+    ----------
+    x1, x2 : float
+        The inputs, in [-1, 1].
+    """
+    sysm = example_system("min")
+    mu1, mu2 = (v.fuzzify(real_scalar(n, x)) for v, n, x in
+                zip(sysm.inputs, ("x1", "x2"), (x1, x2), strict=True))
+    return np.array([mu1[1], mu1[2], mu2[1], mu2[2]], dtype=float)
+
+
+def worked_weights(x1: float = _X1, x2: float = _X2) -> np.ndarray:
+    """The min weights [w5, w6, w8, w9] of the rules A2 and B2, A2 and B3, A3 and B2, A3 and
+    B3 at ``x1``, ``x2`` (ex-4-2-2).
+
+    Parameters
+    ----------
+    x1, x2 : float
+        The inputs, in [-1, 1].
+    """
+    a2, a3, b2, b3 = worked_memberships(x1, x2)
+    return np.array([min(a2, b2), min(a2, b3), min(a3, b2), min(a3, b3)])
+
+
+@functools.lru_cache(maxsize=256)
+def worked_centroid(x1: float = _X1, x2: float = _X2) -> float:
+    """The exact centroid of the aggregated (min-clipped, max) Mamdani output set of the
+    §4.3.3 system at ``x1``, ``x2`` (ex-4-2-3).
+
+    Parameters
+    ----------
+    x1, x2 : float
+        The inputs, in [-1, 1].
+    """
+    s = example_system("min")
+    return float(FastMamdani(s).evaluate(real_scalar("x1", x1), real_scalar("x2", x2))[0])
 
 
 _S42 = (
     _s("ex-4-2-1", "The §4.3.3 memberships by hand", "computation", "value",
-       lambda: np.array([_worked()["memberships_ours"][k] for k in ("A2", "A3", "B2", "B3")]),
-       unit="", atol=1e-3, rtol=0.0,
-       fixed=("the §4.3.3 worked example: the answer is compared with the thesis's printed "
-              "numbers")),
+       worked_memberships,
+       unit="", atol=1e-3, rtol=0.0),
     _s("ex-4-2-2", "The four rule weights (min)", "computation", "value",
-       lambda: np.asarray(_worked()["mamdani"]["weights_ours"], dtype=float),
-       unit="", atol=1e-3, rtol=0.0,
-       fixed=("the §4.3.3 worked example: the answer is compared with the thesis's printed "
-              "numbers")),
+       worked_weights,
+       unit="", atol=1e-3, rtol=0.0),
     _s("ex-4-2-3", "The centroid of the aggregated set", "computation", "value",
-       lambda: float(_worked()["mamdani"]["centroid_exact"]), unit="", atol=1e-3, rtol=0.0,
-       fixed=("the §4.3.3 worked example: the answer is compared with the thesis's printed "
-              "numbers")),
+       worked_centroid, unit="", atol=1e-3, rtol=0.0),
 )
 
 # --- 4.3 the thesis's FLC ------------------------------------------------------------------

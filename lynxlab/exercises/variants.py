@@ -57,12 +57,16 @@ class Variant:
         The unit of each datum, for the prompt's data cell.
     hidden : tuple of str
         Keys of the data the prompt does not show (a design band's own design).
+    shares : str
+        Another exercise whose seed draws these data (exercises that build on each other's
+        numbers get the same ones); empty: this exercise's own.
     """
 
     page: object
     draw: Callable
     units: object
     hidden: tuple = ()
+    shares: str = ""
 
     def __post_init__(self):
         object.__setattr__(self, "page", frozen_mapping(dict(self.page)))
@@ -108,6 +112,17 @@ def _joints(rng) -> dict:
     """Two to four of the five joints, in order."""
     k = int(rng.integers(2, 5))
     return {"joints": tuple(int(j) + 1 for j in sorted(rng.choice(5, size=k, replace=False)))}
+
+
+def _worked_inputs(rng) -> dict:
+    """Inputs of §4.3.3's system between the peaks of A2/A3 and of B2/B3 (the same four
+    rules fire as at the thesis's 0.1, 0.2)."""
+    return {"x1": _pick(rng, [v / 100 for v in range(5, 50, 5) if v != 10]),
+            "x2": _pick(rng, [v / 100 for v in range(3, 30, 3) if v != 21])}
+
+
+_WORKED = {"x1": float(thesis.SECTION_4_3_3["x1"]), "x2": float(thesis.SECTION_4_3_3["x2"])}
+_WORKED_UNITS = {"x1": "", "x2": ""}
 
 
 def _pick(rng, values) -> float:
@@ -210,6 +225,9 @@ def _variants() -> dict:
         "ex-4-1-1": Variant({"T": 18.0}, _temperature, {"T": "°C"}),
         "ex-4-1-2": Variant({"b": 10.0}, lambda rng: {"b": _pick(
             rng, [v for v in range(3, 21) if v != 10])}, {"b": "°C"}),
+        "ex-4-2-1": Variant(_WORKED, _worked_inputs, _WORKED_UNITS),
+        "ex-4-2-2": Variant(_WORKED, _worked_inputs, _WORKED_UNITS, shares="ex-4-2-1"),
+        "ex-4-2-3": Variant(_WORKED, _worked_inputs, _WORKED_UNITS, shares="ex-4-2-1"),
         "ex-4-3-1": Variant({"term": None}, lambda rng: {"term": ("NB", "NM", "NS", "ZE", "PS",
                                                                  "PM", "PB")[int(rng.integers(7))]},
                             {"term": ""}),
@@ -274,7 +292,8 @@ def student_data(exercise_id: str, student: str | None = None) -> dict:
 @functools.lru_cache(maxsize=4096)
 def _drawn(exercise_id: str, student: str):
     """One student's data (a design band costs a few runs: drawn once per session)."""
-    data = VARIANTS[exercise_id].draw(np.random.default_rng(_seed(student, exercise_id)))
+    v = VARIANTS[exercise_id]
+    data = v.draw(np.random.default_rng(_seed(student, v.shares or exercise_id)))
     return frozen_mapping(data)
 
 
