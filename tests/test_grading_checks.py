@@ -137,6 +137,7 @@ def test_formulas_are_checked_symbolically(ex_id, right, wrong, somewhere):
     assert check(ex_id, sp.sympify(right, locals=names)).ok
     w = check(ex_id, wrong)
     assert not w.ok and "not the derived formula" in w.message, str(w)
+    assert "K_" not in w.message  # no expression that would give the reference away
     p = check(ex_id, somewhere)
     assert not p.ok and "equal at some points only, not identically" in p.message, str(p)
     # the number still works, and the grader judges the saved string as check() did

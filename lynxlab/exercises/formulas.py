@@ -235,5 +235,6 @@ def judge_formula(exercise_id: str, answer) -> tuple:
                  if same[0] else "")
         return "not yet", (f"equal at some points only, not identically: {sum(same)} of "
                            f"{len(same)} sampled points{where}")
-    return "not yet", (f"not the derived formula: simplify(answer - reference) is "
-                       f"{sp.sstr(sp.simplify(expr - ref))[:120]}, not 0")
+    # the difference itself is not shown: answer minus it would be the reference
+    return "not yet", ("not the derived formula: simplify(answer - reference) is not 0, and "
+                       "the two differ at every sampled point")
