@@ -201,3 +201,23 @@ def test_the_worked_example_exercises_share_one_students_inputs():
         assert min(a2, a3, b2, b3) > 0  # the same four rules fire
     assert student_data("ex-4-2-1", None) == {"x1": thesis.SECTION_4_3_3["x1"],
                                               "x2": thesis.SECTION_4_3_3["x2"]}
+
+
+def test_the_grader_judges_a_design_against_the_students_band(tmp_path):
+    """Two released copies of ex-3-5-1; both hand in s-001's design: the grader passes it
+    for s-001 and fails it for s-002 (whose band it misses)."""
+    nb = "book/03_pid_control/05_live_pid_tuner.ipynb"
+    assignment = Assignment("b", "bands", {nb: {"ex-3-5-1": 2.0}})
+    paths = release(assignment, tmp_path / "out", students=["s-001", "s-002"])
+    design = CATALOG["ex-3-5-1"].solution(**student_data("ex-3-5-1", "s-001"))
+    (tmp_path / "sub").mkdir()
+    for p in paths:
+        who = p.parent.name
+        notebook = nbformat.read(p, as_version=4)
+        with mode.session(mode="assessment", student=who):
+            for c in notebook.cells:
+                if c.metadata.get("lynxlab_exercise") == {"id": "ex-3-5-1", "part": "answer"}:
+                    c.outputs = [nbformat.from_dict(check("ex-3-5-1", design).display_output())]
+        nbformat.write(notebook, tmp_path / "sub" / f"{who}.ipynb")
+    rows = grade_folder(tmp_path / "sub", assignment)
+    assert {(r.student_id, r.result) for r in rows} == {("s-001", "pass"), ("s-002", "fail")}
