@@ -198,8 +198,8 @@ _S24 = (
        rod_length, unit="m", rtol=1e-3),
     _s("ex-2-4-2", "Which joint is beyond its limit", "interpretation", "integer",
        _first_violating_joint,
-       fixed=("a joint number 1-5: a variant's answer is a neighbour's one time in five; the "
-              "exercise reads the limit message of the drawn pose")),
+       fixed=("a joint number 1-5: with a pose per student a neighbour's number would still be "
+              "right about one time in five, so a variant would not stop copying")),
 )
 
 # --- 2.5 the DC motor ----------------------------------------------------------------------
