@@ -8,6 +8,8 @@ from pathlib import Path
 import nbformat
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lynxlab.exercises import CATALOG, check, mode, set_student
 from lynxlab.exercises.assignment import Assignment
@@ -221,3 +223,14 @@ def test_the_grader_judges_a_design_against_the_students_band(tmp_path):
         nbformat.write(notebook, tmp_path / "sub" / f"{who}.ipynb")
     rows = grade_folder(tmp_path / "sub", assignment)
     assert {(r.student_id, r.result) for r in rows} == {("s-001", "pass"), ("s-002", "fail")}
+
+
+@settings(max_examples=15, deadline=None, derandomize=True)
+@given(student=st.from_regex(r"[a-z][a-z0-9-]{0,15}", fullmatch=True))
+def test_any_student_gets_data_whose_reference_passes(student):
+    """For any student id, the drawn data are the student's alone (deterministic) and the
+    package's reference for them passes check() in that student's session."""
+    for ex_id in ("ex-2-5-2", "ex-3-1-2", "ex-4-2-1", "ex-6-4-1"):
+        assert student_data(ex_id, student) == student_data(ex_id, student)
+        with mode.session(student=student):
+            assert check(ex_id, reference_for(ex_id, student)).ok
