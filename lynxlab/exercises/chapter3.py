@@ -10,19 +10,22 @@ from __future__ import annotations
 import functools
 from dataclasses import replace
 
-from ..checks import frozen_mapping, real_array
+from .. import thesis
+from ..checks import frozen_mapping, real_array, real_scalar
 from ..engine import LoadStep
 from ..feedforward import LoadFeedforward
-from ..ijc import course_pid_gains, load_deviation_deg
-from ..motor import THESIS_MOTOR
+from ..ijc import course_pid_gains, ijc_metrics, load_deviation_deg, run_ijc
+from ..motor import LYNX6_MOTORS, THESIS_MOTOR
 from ..pid import PID, ParallelPID
 from ..tuning import ziegler_nichols_reaction, ziegler_nichols_ultimate
 from ..viz.pid_tuner import default_settings
 from ..viz.pid_tuner import evaluate as evaluate_pid_tuner
-from .checks import gear_factor, rubric, section, spec_message
+from .checks import band_message, gear_factor, rubric, section
 from .runs import pid_metrics
 
-__all__ = ["EXERCISES", "PID_SPEC", "p_load_error", "compensator_gain"]
+__all__ = ["EXERCISES", "PID_SPEC", "pid_step_metrics", "p_load_error", "compensator_gain",
+           "ideal_times", "ultimate", "reaction_kp", "ijc_overshoot",
+           "ff_reduction"]
 
 _DIR = "book/03_pid_control/"
 _m = THESIS_MOTOR
@@ -39,8 +42,18 @@ def _gains() -> tuple:
 _s = section(_DIR + "01_pid_structure_and_forms.ipynb")
 
 
-def _ideal_times():
-    ide = ParallelPID(*_gains()).to_ideal()
+def ideal_times(Kp: float | None = None, Ki: float | None = None,
+                Kd: float | None = None) -> list:
+    """[Ti, Td] in s of the ideal form of the parallel gains (ex-3-1-2; default the page's
+    ``par``, the course's gains).
+
+    Parameters
+    ----------
+    Kp, Ki, Kd : float, optional
+        The parallel gains in V/rad, V/(rad s), V s/rad.
+    """
+    g = _gains()
+    ide = ParallelPID(*(g[i] if v is None else v for i, v in enumerate((Kp, Ki, Kd)))).to_ideal()
     return [ide.Ti, ide.Td]
 
 
@@ -73,7 +86,7 @@ _S31 = (
     _s("ex-3-1-1", "The load error of P control", "derivation", "value",
        p_load_error, unit="rad", rtol=2e-3, factors=gear_factor(_m)),
     _s("ex-3-1-2", "From the parallel to the ideal form", "computation", "value",
-       _ideal_times, unit="s", rtol=1e-4),
+       ideal_times, unit="s", rtol=1e-4),
     _s("ex-3-1-3", "Why the integral removes the load error", "interpretation", "rubric",
        rubric("States the steady state of the P loop: the motor must produce a torque that "
               "balances |d|, which needs a current, which needs a voltage Kp e: so e ≠ 0.",
@@ -87,18 +100,43 @@ _S31 = (
 _s = section(_DIR + "02_tuning_methods.ipynb")
 
 
-@functools.cache
-def _zn():
-    return ziegler_nichols_ultimate(_m.tf())
+@functools.lru_cache(maxsize=256)
+def ultimate(Ra: float = _m.Ra, Kt: float = _m.Kt):
+    """The Ziegler-Nichols ultimate gain and period of the motor with ``Ra``, ``Kt``
+    (``Kb = Kt``; the rest Table 2.2's) under P control (ex-3-2-1, ex-3-2-2).
+
+    Parameters
+    ----------
+    Ra : float
+        Armature resistance in ohm.
+    Kt : float
+        Torque constant in N m/A.
+    """
+    return ziegler_nichols_ultimate(replace(_m, Ra=float(Ra), Kt=float(Kt), Kb=float(Kt)).tf())
+
+
+def reaction_kp(Ra: float = _m.Ra, Kt: float = _m.Kt) -> float:
+    """Ziegler-Nichols Kp = 1.2/a from the reaction curve of the motor with ``Ra``, ``Kt``
+    (``Kb = Kt``), in V/rad (ex-3-2-3).
+
+    Parameters
+    ----------
+    Ra : float
+        Armature resistance in ohm.
+    Kt : float
+        Torque constant in N m/A.
+    """
+    motor = replace(_m, Ra=float(Ra), Kt=float(Kt), Kb=float(Kt))
+    return float(ziegler_nichols_reaction(motor.tf()).Kp)
 
 
 _S32 = (
     _s("ex-3-2-1", "The ultimate gain by Routh-Hurwitz", "derivation", "value",
-       lambda: float(_zn().Kcr), unit="V/rad", rtol=1e-3),
+       lambda **kw: float(ultimate(**kw).Kcr), unit="V/rad", rtol=1e-3),
     _s("ex-3-2-2", "The ultimate period", "computation", "value",
-       lambda: float(_zn().Pcr), unit="s", rtol=1e-3),
+       lambda **kw: float(ultimate(**kw).Pcr), unit="s", rtol=1e-3),
     _s("ex-3-2-3", "Ziegler-Nichols from the reaction curve", "computation", "value",
-       lambda: float(ziegler_nichols_reaction(_m.tf()).Kp), unit="V/rad", rtol=1e-2),
+       reaction_kp, unit="V/rad", rtol=1e-2),
     _s("ex-3-2-4", "What the comparison table says", "interpretation", "rubric",
        rubric("Ranks the stable designs by overshoot and rise time, quoting the table.",
               "Explains why a rule made for a process with a lag and a dead time (reaction "
@@ -113,14 +151,24 @@ _S32 = (
 _s = section(_DIR + "03_feedforward.ipynb")
 
 
-@functools.cache
-def _ff_reduction() -> float:
+@functools.lru_cache(maxsize=64)
+def ff_reduction(dt: float = 1e-3) -> float:
+    """By what factor ``LoadFeedforward`` reduces the deviation caused by the page's -0.01 N m
+    load step (without / with), with the loop sampled every ``dt`` s (ex-3-3-2; the
+    page's 1 ms).
+
+    Parameters
+    ----------
+    dt : float
+        The sample time in s, > 0.
+    """
+    dt = real_scalar("dt", dt, positive=True)
     Kp, Ki, Kd = _gains()
 
     def make():
         return PID(Kp, Ki, Kd)
 
-    kw = dict(motors=(_m,), target_deg=(120.0,), t_end=2.0)
+    kw = dict(motors=(_m,), target_deg=(120.0,), t_end=2.0, dt=dt)
     load = [LoadStep(1.0, _D)]
     _, _, d0 = load_deviation_deg(make, load, **kw)
     _, _, d1 = load_deviation_deg(make, load, feedforward=LoadFeedforward(_m), **kw)
@@ -131,7 +179,7 @@ _S33 = (
     _s("ex-3-3-1", "The static gain of the ideal compensator", "derivation", "value",
        compensator_gain, unit="V/(N m)", rtol=1e-4, factors=gear_factor(_m)),
     _s("ex-3-3-2", "How much the feedforward removes", "computation", "value",
-       _ff_reduction, unit="", rtol=2e-2),
+       ff_reduction, unit="", rtol=2e-2),
     _s("ex-3-3-3", "Why a residual is left", "interpretation", "rubric",
        rubric("Notes that the compensator acts one sample after the load appears (the "
               "controller sees the load at the next sampling instant).",
@@ -145,13 +193,34 @@ _S33 = (
 _s = section(_DIR + "04_independent_joint_control.ipynb")
 
 
-def _ijc_overshoot() -> float:
-    return float(pid_metrics()[0].overshoot_pct)
+def ijc_overshoot(kp_scale: float = 1.0) -> float:
+    """The base joint's overshoot (%) in the independent-joint-control move with its Kp
+    scaled by ``kp_scale`` (ex-3-4-1; 1: the page's run). The joints' loops do not interact,
+    so joint 1 is run alone (home -> its Chapter 6 target, 3 s at 1 kHz, as ``run_ijc``).
+
+    Parameters
+    ----------
+    kp_scale : float
+        Factor on joint 1's course Kp, > 0.
+    """
+    f = real_scalar("kp_scale", kp_scale, positive=True)
+    if f == 1.0:
+        return float(pid_metrics()[0].overshoot_pct)
+    return _ijc_overshoot_scaled(f)
+
+
+@functools.lru_cache(maxsize=256)
+def _ijc_overshoot_scaled(f: float) -> float:
+    motor = LYNX6_MOTORS[0]
+    g = course_pid_gains((motor,))
+    ctl = PID(f * float(g.Kp[0]), float(g.Ki[0]), float(g.Kd[0]))
+    run = run_ijc(ctl, motors=(motor,), target_deg=(thesis.DESIRED_DEG[0],))
+    return float(ijc_metrics(run)[0].overshoot_pct)
 
 
 _S34 = (
     _s("ex-3-4-1", "Overshoot of the base joint", "computation", "value",
-       _ijc_overshoot, unit="%", rtol=1e-2),
+       ijc_overshoot, unit="%", rtol=1e-2),
     _s("ex-3-4-2", "Why four joints look alike", "interpretation", "rubric",
        rubric("Notes that joints 1-4 use the same Table 2.2 motor model and the same "
               "root-locus design, so their loops are identical transfer functions.",
@@ -165,28 +234,43 @@ _S34 = (
 # --- 3.5 live PID tuner --------------------------------------------------------------------
 _s = section(_DIR + "05_live_pid_tuner.ipynb")
 
-#: The design specification of ex-3-5-1 (overshoot in %, rise time in s).
-PID_SPEC = frozen_mapping({"overshoot_pct": 5.0, "rise_time": 0.04})
+#: The page's design specification of ex-3-5-1: overshoot in [0, 5] %, rise time in
+#: [0, 0.04] s (a student's copy gets a band of its own, :mod:`lynxlab.exercises.variants`).
+PID_SPEC = frozen_mapping({"overshoot_pct": (0.0, 5.0), "rise_time": (0.0, 0.04)})
 
 
-def _accept_pid(answer) -> tuple:
+def pid_step_metrics(gains) -> object:
+    """The tuner's step metrics (target 120°, no voltage limit) for ``gains`` = (Kp, Ki, Kd),
+    or None for an unstable loop.
+
+    Parameters
+    ----------
+    gains : array_like, shape (3,)
+        In V/rad, V/(rad s), V s/rad.
+    """
+    g = real_array("gains", gains)
+    r = evaluate_pid_tuner(replace(default_settings(), Kp=g[0], Ki=g[1], Kd=g[2]))
+    return r.metrics if r.stable else None
+
+
+def _accept_pid(answer, overshoot_pct=PID_SPEC["overshoot_pct"],
+                rise_time=PID_SPEC["rise_time"], design=None) -> tuple:
     g = real_array("answer", answer)
     if g.shape != (3,):
         return False, f"expected (Kp, Ki, Kd), shape (3,), got shape {g.shape}"
     if g.min() < 0:
         return False, "the gains must be >= 0"
-    r = evaluate_pid_tuner(replace(default_settings(), Kp=g[0], Ki=g[1], Kd=g[2]))
-    if not r.stable:
+    m = pid_step_metrics(g)
+    if m is None:
         return False, "this loop is unstable"
-    m = r.metrics
-    ok = (m.overshoot_pct <= PID_SPEC["overshoot_pct"] and m.rise_time <= PID_SPEC["rise_time"])
-    return spec_message(ok, f"overshoot {m.overshoot_pct:.2f} %, rise time {m.rise_time:.3f} s",
-                        f"overshoot <= {PID_SPEC['overshoot_pct']:g} %, rise time <= "
-                        f"{PID_SPEC['rise_time']:g} s")
+    return band_message(m, {"overshoot_pct": overshoot_pct, "rise_time": rise_time})
 
 
-def _pid_design():
-    """More derivative action until the spec is met (the search a student would do)."""
+def _pid_design(overshoot_pct=None, rise_time=None, design=None):
+    """More derivative action until the page's spec is met (the search a student would do);
+    a student's band comes with the design it was drawn around (``design``)."""
+    if design is not None:
+        return list(design)
     Kp, Ki, Kd = _gains()
     for factor in (1.25, 1.5, 2.0, 2.5, 3.0):
         design = [Kp, Ki, factor * Kd]
@@ -196,7 +280,7 @@ def _pid_design():
 
 
 _S35 = (
-    _s("ex-3-5-1", "Meet a 5 % overshoot spec", "design", "design", _pid_design,
+    _s("ex-3-5-1", "Meet an overshoot and rise-time band", "design", "design", _pid_design,
        unit="(V/rad, V/(rad s), V s/rad)", accept=_accept_pid),
     _s("ex-3-5-2", "What a voltage limit does to the design", "interpretation", "rubric",
        rubric("Observes that with a 12 V limit the first part of the step saturates, so the "
