@@ -340,7 +340,11 @@ def test_printed_digits_are_the_same_at_both_resolutions(b, rel):
         q2 = q / 10                                          # and one more would differ
         assert round(a / q2) != round(b / q2) or top != math.floor(math.log10(abs(b)))
     if top >= -3:
-        assert float(s.lstrip("≈")) == pytest.approx(round(b / q) * q, rel=1e-9, abs=1e-12)
+        # the printed figure is a multiple of q within half a q of b (b = 0.155 is
+        # 0.15499... in binary and prints 0.15, while round(0.155 / 0.01) is 16)
+        shown = float(s.lstrip("≈"))
+        assert abs(shown / q - round(shown / q)) < 1e-6
+        assert abs(shown - b) <= q / 2 * (1 + 1e-9)
 
 
 def test_sampled_rows_move_with_resolution_and_the_page_prints_what_survives():
