@@ -4,7 +4,8 @@
     python3 tasks.py book    # build the executed static book into _build/html
                              # (re-runs only changed notebooks; --force runs them all)
     python3 tasks.py test    # the whole test suite (package, notebooks, book with -W)
-    python3 tasks.py lab     # open the notebooks in JupyterLab
+    python3 tasks.py lab     # open the notebooks in JupyterLab (working copies in work/;
+                             # --refresh NOTEBOOK replaces one with a fresh copy)
     python3 tasks.py bench   # run the benchmarks
     python3 tasks.py api     # regenerate book/api/ (one page per public module)
     python3 tasks.py clean   # remove _build and the virtual environment
@@ -198,15 +199,40 @@ def cmd_test(args) -> int:
     return rc | _run(PY, "-m", "pytest", "-m", "book", env=env, check=False)
 
 
+#: The working copies ``tasks.py lab`` opens: made from book/ on the first start, then the
+#: student's (never overwritten once changed; lynxlab/exercises/working_copy.py), so that
+#: running and saving a page never changes the repository's own notebooks.
+WORK = ROOT / "work"
+
+
 def lab_command(args, *, euid: int | None = None) -> list:
-    """The JupyterLab command line of ``tasks.py lab`` (``--allow-root`` when run as root,
-    as on many lab machines and containers, where JupyterLab refuses to start without it)."""
+    """The JupyterLab command line of ``tasks.py lab``: the working copies in ``work/``, on
+    the first chapter (``--allow-root`` when run as root, as on many lab machines and
+    containers, where JupyterLab refuses to start without it)."""
     if euid is None:
         euid = os.geteuid() if hasattr(os, "geteuid") else -1
-    cmd = [BIN / "jupyter", "lab", "book/01_introduction.ipynb", *args]
+    cmd = [BIN / "jupyter", "lab", f"--ServerApp.root_dir={WORK}",
+           WORK / "01_introduction.ipynb", *args]
     if euid == 0 and "--allow-root" not in args:
         cmd.append("--allow-root")
     return cmd
+
+
+def split_refresh(args) -> tuple[list, list]:
+    """``(notebooks to refresh, the other args)`` of ``tasks.py lab [--refresh NB] ...``."""
+    refresh, rest, it = [], [], iter(args)
+    for a in it:
+        if a == "--refresh":
+            value = next(it, None)
+            if value is None:
+                raise ValueError("--refresh needs a notebook, e.g. "
+                                 "--refresh 03_pid_control/05_live_pid_tuner.ipynb (or all)")
+            refresh.append(value)
+        elif a.startswith("--refresh="):
+            refresh.append(a.split("=", 1)[1])
+        else:
+            rest.append(a)
+    return refresh, rest
 
 
 def run_until_interrupted(cmd, env=None, *, stop_timeout: float = 60.0) -> int:
@@ -242,9 +268,26 @@ def run_until_interrupted(cmd, env=None, *, stop_timeout: float = 60.0) -> int:
 
 
 def cmd_lab(args) -> int:
-    """``lab [jupyter lab options]``: JupyterLab in the course environment; Ctrl-C stops it."""
+    """``lab [--refresh NOTEBOOK] [jupyter lab options]``: JupyterLab in the course
+    environment on the working copies in work/ (made or updated from book/ first; a copy
+    you changed is kept; ``--refresh`` replaces one, keeping yours beside it); Ctrl-C
+    stops it."""
+    try:
+        refresh, rest = split_refresh(args)
+    except ValueError as exc:
+        print(f"lab: {exc}")
+        return 2
     env = ensure_env()
-    return run_until_interrupted(lab_command(args), env=env)
+    extra = [a for r in refresh for a in ("--refresh", r)]
+    rc = _run(PY, "-m", "lynxlab.exercises.working_copy", ROOT / "book", WORK, *extra,
+              env=env, check=False)
+    if rc:
+        return rc
+    print(f"JupyterLab opens your working copies in {WORK} (the book's notebooks in "
+          f"{ROOT / 'book'} stay as they are). A copy you have run or edited is yours: it "
+          "is never overwritten. For a fresh copy of a page: python3 tasks.py lab --refresh "
+          "03_pid_control/05_live_pid_tuner.ipynb (yours is kept beside it).", flush=True)
+    return run_until_interrupted(lab_command(rest), env=env)
 
 
 def cmd_bench(args) -> int:

@@ -12,8 +12,10 @@ round trip through the driver per request, about 0.7 s a page for the book.)
   records console errors, uncaught exceptions and failed or blocked requests;
 - :func:`serve_dir` -- a directory (a built book, a test site) served on 127.0.0.1;
 - :func:`static_site` -- a one-page site of HTML embeds plus the 3D viewer asset;
-- :class:`LabSession` -- JupyterLab on loopback with one notebook, opened in Chromium,
-  driven through ``window.jupyterapp`` (``--LabApp.expose_app_in_browser``);
+- :class:`LabServer` -- JupyterLab on loopback serving a temp folder (one per test
+  session: tests/conftest.py's ``lab_server``);
+- :class:`LabSession` -- one notebook on a server, opened in Chromium, driven through
+  ``window.jupyterapp`` (``--LabApp.expose_app_in_browser``);
 - pixel helpers: :func:`png_pixels`, :func:`arm_pixels`, :func:`changed_pixels`,
   :func:`non_blank`.
 """
@@ -284,72 +286,62 @@ def non_blank(img) -> dict:
 
 
 # -- JupyterLab -------------------------------------------------------------------------
-class LabSession:
-    """JupyterLab on loopback with one notebook, opened in headless Chromium.
+#: JS: the first notebook panel of the page is active, with its kernel idle
+_NOTEBOOK_READY = (
+    "(()=>{try{const w=Array.from(jupyterapp.shell.widgets('main'))"
+    ".find(x => x.sessionContext); jupyterapp.shell.activateById(w.id);"
+    "return w.sessionContext.session.kernel.status === 'idle' &&"
+    " jupyterapp.shell.currentWidget === w}catch(e){return false}})()")
 
-    ``cells`` become the notebook's code cells. The page is ``self.page`` (a
-    :class:`Page`); ``self.port`` the server's port; ``self.marker`` an environment
-    entry that the server and its kernels inherit (for finding their child processes).
-    ``env`` adds variables to the server's environment (its kernels inherit them).
+
+class LabServer:
+    """One JupyterLab server on loopback, serving the folder ``self.root`` (a temp dir).
+
+    Tests that share one server (tests/conftest.py's session fixture ``lab_server``) each
+    open their own notebook in their own subfolder (:class:`LabSession` with ``server=``),
+    so the server's start-up is paid once per test session. ``self.marker`` is an
+    environment entry that the server and all its kernels inherit (for finding their child
+    processes); ``env`` adds variables to the server's environment. :meth:`browser` is one
+    Chromium shared by the sessions on this server.
     """
 
-    def __init__(self, cells: list[str], *, width: int = 1200, height: int = 1000,
-                 timeout: float = 120.0, browser: Browser | None = None,
-                 env: dict | None = None):
-        import nbformat
-
+    def __init__(self, *, env: dict | None = None, timeout: float = 120.0):
         self.tmp = Path(tempfile.mkdtemp(prefix="lynxlab-lab-"))
+        self.root = self.tmp / "nb"
+        self.root.mkdir()
         self.timeout = timeout
-        nbdir = self.tmp / "nb"
-        nbdir.mkdir()
         settings = self.tmp / "user-settings" / "@jupyterlab" / "apputils-extension"
         settings.mkdir(parents=True)
         (settings / "notification.jupyterlab-settings").write_text(
             json.dumps({"fetchNews": "false", "checkForUpdates": False}))
-        nb = nbformat.v4.new_notebook()
-        nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
-                                     "language": "python"}
-        nb.cells = [nbformat.v4.new_code_cell(c) for c in cells]
-        nbformat.write(nb, nbdir / "live.ipynb")
         self.port, self.token = free_port(), secrets.token_hex(16)
         self.marker = f"LYNXLAB_TEST_MARKER=lab-{self.token}"
-        extra_env = env
-        env = dict(os.environ, LYNXLAB_TEST_MARKER=f"lab-{self.token}",
-                   JUPYTER_CONFIG_DIR=str(self.tmp / "config"),
-                   JUPYTER_RUNTIME_DIR=str(self.tmp / "runtime"),
-                   JUPYTER_DATA_DIR=str(self.tmp / "data"),
-                   JUPYTER_PATH=str(Path(sys.prefix) / "share" / "jupyter"))
+        full = dict(os.environ, LYNXLAB_TEST_MARKER=f"lab-{self.token}",
+                    JUPYTER_CONFIG_DIR=str(self.tmp / "config"),
+                    JUPYTER_RUNTIME_DIR=str(self.tmp / "runtime"),
+                    JUPYTER_DATA_DIR=str(self.tmp / "data"),
+                    JUPYTER_PATH=str(Path(sys.prefix) / "share" / "jupyter"))
         for var in ("LYNXLAB_3D_MODE", "LYNXLAB_OUTPUT", "MPLBACKEND"):  # a student's own shell
-            env.pop(var, None)
-        env.update(extra_env or {})
+            full.pop(var, None)
+        full.update(env or {})
         jupyter = Path(sys.executable).with_name("jupyter")
         self.log = open(self.tmp / "lab.log", "w")
+        self.base = f"http://127.0.0.1:{self.port}"
+        self._browser = None
         self.proc = subprocess.Popen(
             [str(jupyter), "lab", "--no-browser", "--allow-root", "--ip=127.0.0.1",
              f"--port={self.port}", f"--IdentityProvider.token={self.token}",
-             f"--ServerApp.root_dir={nbdir}", "--LabApp.expose_app_in_browser=True",
-             f"--LabApp.user_settings_dir={self.tmp / 'user-settings'}"],
-            env=env, stdout=self.log, stderr=subprocess.STDOUT, start_new_session=True)
-        self.base = f"http://127.0.0.1:{self.port}"
-        self._own_browser = browser is None
-        self.browser = None
-        self.page = None
+             f"--ServerApp.root_dir={self.root}", "--LabApp.expose_app_in_browser=True",
+             f"--LabApp.user_settings_dir={self.tmp / 'user-settings'}",
+             f"--LabApp.workspaces_dir={self.tmp / 'workspaces'}"],
+            env=full, stdout=self.log, stderr=subprocess.STDOUT, start_new_session=True)
         try:
-            self._wait_server()
-            self.browser = Browser() if browser is None else browser
-            self.page = self.browser.page(width, height)
-            self.page.goto(f"{self.base}/lab/tree/live.ipynb?token={self.token}")
-            self.page.wait_for(
-                "(()=>{try{const w=Array.from(jupyterapp.shell.widgets('main'))"
-                ".find(x => x.sessionContext); jupyterapp.shell.activateById(w.id);"
-                "return w.sessionContext.session.kernel.status === 'idle' &&"
-                " jupyterapp.shell.currentWidget === w}catch(e){return false}})()",
-                timeout=timeout)
+            self._wait()
         except Exception:
             self.close()
             raise
 
-    def _wait_server(self):
+    def _wait(self):
         deadline = time.monotonic() + self.timeout
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:
@@ -361,6 +353,112 @@ class LabSession:
                 time.sleep(0.2)
         raise TimeoutError("jupyter lab did not start")
 
+    def api(self, path: str, method: str = "GET"):
+        """Call the server's REST API; the decoded JSON answer (None when empty)."""
+        req = urllib.request.Request(f"{self.base}/api/{path}", method=method,
+                                     headers={"Authorization": f"token {self.token}"})
+        with urllib.request.urlopen(req, timeout=30) as resp:
+            body = resp.read()
+        return json.loads(body) if body else None
+
+    def shutdown_kernels(self, under: str = ""):
+        """Shut down the sessions (and kernels) of the notebooks under folder ``under``."""
+        for s in self.api("sessions"):
+            if s.get("path", "").startswith(under):
+                with contextlib.suppress(Exception):
+                    self.api(f"sessions/{s['id']}", method="DELETE")
+
+    def browser(self) -> Browser:
+        if self._browser is None:
+            self._browser = Browser()
+        return self._browser
+
+    def url(self, path: str) -> str:
+        """The page that opens notebook ``path`` (relative to root) in a fresh workspace (no
+        layout restored from an earlier page of this server)."""
+        quoted = urllib.parse.quote(path)
+        return (f"{self.base}/lab/workspaces/w{secrets.token_hex(6)}/tree/{quoted}"
+                f"?reset&token={self.token}")
+
+    def close(self):
+        if self._browser is not None:
+            self._browser.close()
+            self._browser = None
+        if self.proc.poll() is None:
+            os.killpg(self.proc.pid, signal.SIGTERM)  # jupyter shuts its kernels down
+            try:
+                self.proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                os.killpg(self.proc.pid, signal.SIGKILL)
+                self.proc.wait(timeout=10)
+        self.log.close()
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class LabSession:
+    """A notebook open in JupyterLab in headless Chromium.
+
+    ``cells`` become the code cells of a new notebook ``live.ipynb``; or ``notebook`` names
+    an existing notebook inside ``server.root`` to open. With ``server`` (a
+    :class:`LabServer`, e.g. the session fixture ``lab_server``) the notebook goes into a
+    subfolder of its own and :meth:`close` shuts its kernel down and removes the folder;
+    without it the session starts (and stops) its own server, with ``env`` added to the
+    server's environment. The page is ``self.page`` (a :class:`Page`); ``self.port`` the
+    server's port; ``self.marker`` the server's environment marker (see
+    :class:`LabServer`).
+    """
+
+    def __init__(self, cells: list[str] | None = None, *, width: int = 1200,
+                 height: int = 1000, timeout: float = 120.0, browser: Browser | None = None,
+                 env: dict | None = None, server: LabServer | None = None,
+                 notebook: str | Path | None = None):
+        import nbformat
+
+        if server is not None and env:
+            raise ValueError("env is the server's: start a LabServer(env=...) for it")
+        self._own_server = server is None
+        self.server = LabServer(env=env, timeout=timeout) if server is None else server
+        self.timeout = timeout
+        self.port, self.token, self.marker = self.server.port, self.server.token, \
+            self.server.marker
+        self.base = self.server.base
+        self.page = None
+        self.folder = None
+        try:
+            if notebook is None:
+                self.folder = Path(tempfile.mkdtemp(prefix="s-", dir=self.server.root))
+                nb = nbformat.v4.new_notebook()
+                nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
+                                             "language": "python"}
+                nb.cells = [nbformat.v4.new_code_cell(c) for c in cells or []]
+                nbformat.write(nb, self.folder / "live.ipynb")
+                notebook = self.folder / "live.ipynb"
+            self.path = Path(notebook).resolve().relative_to(self.server.root).as_posix()
+            self.browser = self.server.browser() if browser is None else browser
+            self.open(width, height)
+        except Exception:
+            self.close()
+            raise
+
+    def open(self, width: int = 1200, height: int = 1000):
+        """(Re)open the notebook in a new page and wait for its idle kernel."""
+        self.page = self.browser.page(width, height)
+        self.page.goto(self.server.url(self.path))
+        self.page.wait_for(_NOTEBOOK_READY, timeout=self.timeout)
+
+    def close_page(self):
+        """Close the page (the kernel keeps running, as when a tab is closed)."""
+        if self.page is not None:
+            with contextlib.suppress(Exception):
+                self.page.close()
+            self.page = None
+
     def command(self, name: str):
         """Run a JupyterLab command (e.g. ``notebook:run-all-cells``)."""
         self.page.eval(f"jupyterapp.commands.execute({json.dumps(name)})")
@@ -371,6 +469,13 @@ class LabSession:
 
     def run_all(self):
         self.command("notebook:run-all-cells")
+
+    def save(self, timeout: float = 30.0):
+        """Save the notebook (Ctrl+S) and wait until the panel is clean."""
+        self.page.page.evaluate("jupyterapp.commands.execute('docmanager:save')")
+        self.page.wait_for("(()=>{const w=jupyterapp.shell.currentWidget;"
+                           "return w && w.context && !w.context.model.dirty})()",
+                           timeout=timeout)
 
     def wait_idle(self, timeout: float = 120.0):
         self.page.wait_for(
@@ -403,22 +508,15 @@ class LabSession:
         return None
 
     def close(self):
-        if self.page is not None:
+        self.close_page()
+        if self._own_server:
+            self.server.close()
+            return
+        if getattr(self, "path", None):
             with contextlib.suppress(Exception):
-                self.page.close()
-            self.page = None
-        if self.browser is not None and self._own_browser:
-            self.browser.close()
-        self.browser = None
-        if self.proc.poll() is None:
-            os.killpg(self.proc.pid, signal.SIGTERM)  # jupyter shuts its kernels down
-            try:
-                self.proc.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.proc.pid, signal.SIGKILL)
-                self.proc.wait(timeout=10)
-        self.log.close()
-        shutil.rmtree(self.tmp, ignore_errors=True)
+                self.server.shutdown_kernels(self.path)
+        if self.folder is not None:
+            shutil.rmtree(self.folder, ignore_errors=True)
 
     def __enter__(self):
         return self

@@ -4,6 +4,10 @@
 as errors) into a temporary folder and yields its ``_build/html``. Set
 ``LYNXLAB_BUILT_BOOK`` to an existing ``.../_build/html`` to test a book you built
 already (``python3 tasks.py book`` writes ``_build/html``); CI never sets it.
+
+``lab_server`` is one JupyterLab server (tests/browser.py's ``LabServer``) for every
+live-notebook test of the session: each test opens its own notebook in its own folder
+(``LabSession(..., server=lab_server)``), so JupyterLab starts once, not once per test.
 """
 
 from __future__ import annotations
@@ -50,3 +54,18 @@ def built_book(tmp_path_factory) -> Path:
 def executed_notebooks(built_book) -> Path:
     """``_build/jupyter_execute``: the notebooks as the build executed them."""
     return built_book.parent / "jupyter_execute"
+
+
+@pytest.fixture(scope="session")
+def lab_server():
+    """One JupyterLab server on loopback for the live-notebook browser tests.
+
+    Its environment has ``MPLBACKEND=Agg``, as a CI job or a shell profile might: the
+    course kernelspec must still give every kernel the inline backend
+    (tests/test_browser_figures_live.py), and the other live tests run under the same
+    condition.
+    """
+    from browser import LabServer
+
+    with LabServer(env={"MPLBACKEND": "Agg"}, timeout=180) as server:
+        yield server

@@ -253,12 +253,12 @@ def _wait_cell(page, index, after: str = "", want: str = "", timeout: float = 12
     raise TimeoutError(f"cell {index} did not run (prompt {_prompt(page, index)!r})")
 
 
-def test_live_jupyterlab_widget_follows_set_pose_opens_no_port_and_reruns_replace():
+def test_live_jupyterlab_widget_follows_set_pose_opens_no_port_and_reruns_replace(lab_server):
     pytest.importorskip("jupyterlab")
     from lynxlab.viz.meshcat_server import find_server_processes
 
     SHOTS.mkdir(parents=True, exist_ok=True)
-    with LabSession(LIVE_CELLS) as lab:
+    with LabSession(LIVE_CELLS, server=lab_server) as lab:
         pg = lab.page
         lab.run_next_cell()
         _wait_cell(pg, 0)

@@ -4,10 +4,13 @@ The first landing's environment set ``MPLBACKEND=Agg``; kernels inherited it and
 ``plt.show()`` drew nothing, in the book build and in ``tasks.py lab`` alike. The course
 kernelspec now pins the inline backend in its own ``env``, so the figure must appear even
 when the server that starts the kernel has ``MPLBACKEND=Agg`` in its environment, as a
-CI job or a shell profile might.
+CI job or a shell profile might: the shared server (tests/conftest.py's ``lab_server``) is
+started with it.
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import pytest
 from browser import LabSession, require_chromium
@@ -26,8 +29,10 @@ CELLS = [
 ]
 
 
-def test_plt_show_draws_in_jupyterlab_even_with_an_inherited_agg_backend():
-    with LabSession(CELLS, env={"MPLBACKEND": "Agg"}) as lab:
+def test_plt_show_draws_in_jupyterlab_even_with_an_inherited_agg_backend(lab_server):
+    assert "MPLBACKEND=Agg" in (Path(f"/proc/{lab_server.proc.pid}/environ").read_bytes()
+                                .decode().split("\0"))
+    with LabSession(CELLS, server=lab_server) as lab:
         lab.run_all()
         lab.wait_idle()
         page = lab.page

@@ -119,8 +119,8 @@ def _change(lab, i, slider, value) -> float:
     return float(t1) - float(t0)
 
 
-def test_three_tuners_render_and_follow_their_sliders():
-    with LabSession(_cells(), width=1300, height=1100, timeout=180) as lab:
+def test_three_tuners_render_and_follow_their_sliders(lab_server):
+    with LabSession(_cells(), width=1300, height=1100, timeout=180, server=lab_server) as lab:
         lab.run_all()
         lab.wait_idle(timeout=180)
         page = lab.page

@@ -21,7 +21,9 @@ def test_lab_adds_allow_root_only_for_root():
     assert "--allow-root" not in tasks.lab_command([], euid=1000)
     assert tasks.lab_command(["--allow-root"], euid=0).count("--allow-root") == 1
     cmd = [str(c) for c in tasks.lab_command(["--no-browser"], euid=1000)]
-    assert cmd[1:] == ["lab", "book/01_introduction.ipynb", "--no-browser"]
+    work = tasks.ROOT / "work"
+    assert cmd[1:] == ["lab", f"--ServerApp.root_dir={work}", str(work / "01_introduction.ipynb"),
+                       "--no-browser"]
 
 
 # A stand-in for JupyterLab: on SIGTERM it "shuts its kernels down" for 0.8 s (longer than
