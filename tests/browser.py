@@ -149,25 +149,36 @@ class Page:
         self.context.close()
 
 
+_PLAYWRIGHT = None
+
+
+def _playwright():
+    """The process's one Playwright driver (its sync API allows only one at a time, and a
+    session-scoped JupyterLab browser lives beside the tests' own): started on first use,
+    stopped at exit."""
+    global _PLAYWRIGHT
+    if _PLAYWRIGHT is None:
+        import atexit
+
+        from playwright.sync_api import sync_playwright
+
+        _PLAYWRIGHT = sync_playwright().start()
+        atexit.register(_PLAYWRIGHT.stop)
+    return _PLAYWRIGHT
+
+
 class Browser:
     """One headless Chromium (Playwright, Debian's binary). Use as a context manager."""
 
     def __init__(self):
-        from playwright.sync_api import sync_playwright
-
         exe = chromium_path()
         if exe is None:
             raise FileNotFoundError("chromium not found (run .ci/install_browser.sh)")
-        self._pw = sync_playwright().start()
-        try:
-            # a proxy on a port nobody listens on: every non-loopback request fails at once
-            self.browser = self._pw.chromium.launch(
-                executable_path=exe, headless=True, args=list(FLAGS),
-                proxy={"server": f"http://127.0.0.1:{_closed_port()}",
-                       "bypass": "127.0.0.1,localhost,[::1]"})
-        except Exception:
-            self._pw.stop()
-            raise
+        # a proxy on a port nobody listens on: every non-loopback request fails at once
+        self.browser = _playwright().chromium.launch(
+            executable_path=exe, headless=True, args=list(FLAGS),
+            proxy={"server": f"http://127.0.0.1:{_closed_port()}",
+                   "bypass": "127.0.0.1,localhost,[::1]"})
 
     def page(self, width: int = 1200, height: int = 900) -> Page:
         """A new page in its own context (only loopback is reachable, see the module doc)."""
@@ -178,8 +189,6 @@ class Browser:
     def close(self):
         with contextlib.suppress(Exception):
             self.browser.close()
-        with contextlib.suppress(Exception):
-            self._pw.stop()
 
     def __enter__(self):
         return self
