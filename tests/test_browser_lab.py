@@ -5,10 +5,12 @@
   opened again in a new page. Every solution stays folded throughout (a closed
   ``<details>`` block, its text not displayed), a click on its summary opens it, the
   saved copy holds the outputs, and the book's own notebook is byte for byte unchanged.
-  (The book notebook itself, opened the old way, unfolds every solution on Run All and
-  loses ``source_hidden`` on save: see the commit that added this test.)
-- **Assessment** (``python3 tasks.py release``): a released Chapter 3 notebook, run and
-  saved, shows none of the solutions' text, on the page or in the saved file.
+  (The book notebook itself, opened the old way, fails all of it: Run All shows every
+  solution's text, the save drops ``source_hidden`` so they open unfolded, and the PID
+  page grew from 8723 to 68776 bytes in the repository.)
+- **Assessment** (``python3 tasks.py release``): in a released Chapter 3 notebook the
+  student's answer is run (``check`` records it, says nothing of right or wrong) and
+  saved; none of the solutions' text is on the page or in the saved file.
 
 Both run on the session's shared JupyterLab server (tests/conftest.py's ``lab_server``).
 Screenshots go to ``_build/screenshots/lab/`` (or ``$LYNXLAB_LAB_SHOTS``).
@@ -168,7 +170,16 @@ def test_assessment_notebook_shows_no_solution(lab_server):
     assert secrets_, "the book page has solutions to look for"
     with LabSession(server=lab_server, notebook=notebook, width=1200, height=1000,
                     timeout=180) as lab:
-        _run_all(lab)
+        # the student runs their answer cell (the page's other cells are the practice
+        # page's, which the practice test runs) and saves
+        exercise = lab.page.eval(
+            "jupyterapp.shell.currentWidget.content.widgets.findIndex(w => {"
+            "const m = w.model.getMetadata('lynxlab_exercise'); return m && m.part === 'answer'})")
+        lab.page.eval(f"jupyterapp.shell.currentWidget.content.activeCellIndex = {exercise}")
+        lab.command("notebook:run-cell")
+        lab.page.wait_for(f"jupyterapp.shell.currentWidget.content.widgets[{exercise}]"
+                          ".model.executionCount !== null", timeout=120)
+        lab.wait_idle()
         lab.save()
         page_text = lab.page.eval(
             "jupyterapp.shell.currentWidget.content.widgets.map(w => w.node.innerText)"
@@ -176,10 +187,7 @@ def test_assessment_notebook_shows_no_solution(lab_server):
         sources = lab.page.eval(
             "jupyterapp.shell.currentWidget.content.widgets.map(w => w.model.sharedModel"
             ".getSource()).join('\\n')")
-        exercise = lab.page.eval(
-            "jupyterapp.shell.currentWidget.content.widgets.findIndex(w => {"
-            "const m = w.model.getMetadata('lynxlab_exercise'); return m && m.part === 'answer'})")
-        _shot(lab, "assessment_after_run_all.png", exercise)
+        _shot(lab, "assessment_after_answer.png", exercise)
         bad = [e for e in lab.page.errors if "favicon" not in e]
         assert not bad, bad
     saved = notebook.read_text()
