@@ -93,7 +93,7 @@ def _shot(lab, name: str, cell_index: int | None = None):
     if cell_index is not None:
         lab.page.eval(f"jupyterapp.shell.currentWidget.content.widgets[{cell_index}]"
                       ".node.scrollIntoView({block: 'center'})")
-        lab.page.pump(0.5)
+        lab.page.pump(1.5)  # the cells above are painted when they come into view
     lab.page.screenshot(path=SHOTS / name)
 
 
