@@ -91,9 +91,11 @@ def _run_all(lab):
 def _shot(lab, name: str, cell_index: int | None = None):
     """A screenshot of the notebook area, scrolled to cell ``cell_index``."""
     if cell_index is not None:
-        lab.page.eval(f"jupyterapp.shell.currentWidget.content.widgets[{cell_index}]"
-                      ".node.scrollIntoView({block: 'center'})")
-        lab.page.pump(1.5)  # the cells above are painted when they come into view
+        # twice: the cells above are painted (and grow) when they first come into view
+        for wait in (1.5, 0.5):
+            lab.page.eval(f"jupyterapp.shell.currentWidget.content.widgets[{cell_index}]"
+                          ".node.scrollIntoView({block: 'center'})")
+            lab.page.pump(wait)
     lab.page.screenshot(path=SHOTS / name)
 
 
