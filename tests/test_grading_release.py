@@ -62,6 +62,21 @@ def test_no_solution_text_in_the_assessment_build(released):
         assert all(c.get("outputs", []) == [] for c in nb.cells if c.cell_type == "code")
 
 
+def test_the_assessment_build_reads_as_plain_markdown_in_jupyterlab(released):
+    # JupyterLab shows MyST directives as raw text; a released prompt is plain Markdown/HTML
+    # that still names its exercise (the id check() takes)
+    out, paths = released
+    assignment = load_assignment(CH3)
+    raw = re.compile(r"^\s*(:::|```\{|:label:|%|\(\S+\)=\s*$)|\{(ref|doc|numref)\}`",
+                     re.MULTILINE)
+    for p in paths:
+        nb = nbformat.read(p, as_version=4)
+        text = "\n".join(c.source for c in nb.cells if c.cell_type == "markdown")
+        assert not raw.search(text), (p.name, raw.search(text).group(0))
+        for ex_id in assignment.notebooks[nb.metadata["lynxlab"]["notebook"]]:
+            assert ex_id in text, (p.name, ex_id)
+
+
 def test_recording_mode_validates_form_but_does_not_judge():
     ex_id = "ex-3-1-1"
     ref = CATALOG[ex_id].solution()

@@ -32,6 +32,7 @@ import nbformat
 
 from .assignment import Assignment, load_assignment
 from .mode import set_student
+from .working_copy import lab_markdown
 
 __all__ = ["release", "released_notebook", "main"]
 
@@ -97,8 +98,8 @@ def released_notebook(assignment: Assignment, notebook: str, student: str | None
             c.outputs, c.execution_count = [], None
             if part in ("answer", "data"):
                 c.source = _session_source(c.source, assignment, student)
-        else:
-            c.source = _REFERENCE.sub("", c.source)
+        else:  # as plain Markdown/HTML: JupyterLab shows MyST directives as raw text
+            c.source = lab_markdown(_REFERENCE.sub("", c.source))
         cells.append(c)
         if part == "prompt" and not _checkable(ex_id):
             cells.append(nbformat.v4.new_markdown_cell(
