@@ -252,11 +252,11 @@ def load_deviation_deg(make_controller, loads, *, motors=LYNX6_MOTORS, feedforwa
     """Deviation caused by ``loads``: ``max |theta_loaded - theta_unloaded|`` per joint, degrees.
 
     ``make_controller()`` builds a fresh controller (called twice: with and
-    without the loads, or once when ``unloaded`` is given); ``feedforward`` is used in the loaded run only (it sees
-    no load in the other).  The deviation is measured from the first load time
-    on, against the same move without loads, so the step's own transient and
-    its slow tail are not counted.  Other keyword arguments go to
-    :func:`run_ijc`.
+    without the loads, or once when ``unloaded`` is given); ``feedforward`` is
+    used in the loaded run only (it sees no load in the other).  The deviation is
+    measured from the first load time on, against the same move without loads, so
+    the step's own transient and its slow tail are not counted.  Other keyword
+    arguments go to :func:`run_ijc`.
 
     Parameters
     ----------

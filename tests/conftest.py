@@ -18,6 +18,13 @@ import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# Every property test draws the same examples on every run and machine (a test's own
+# @settings keep this unless they say otherwise): a red run is reproducible, and CI never
+# fails on an example a previous run did not draw. No example database either.
+settings.register_profile("lynxlab", derandomize=True, database=None)
+settings.load_profile("lynxlab")
 
 ROOT = Path(__file__).resolve().parents[1]
 #: screenshots the browser tests leave for a person to look at

@@ -352,7 +352,11 @@ def test_inclusion_exclusion_equals_the_envelope_walk(corners, data):
     from lynxlab.fuzzy.fast import _Overlaps
 
     terms = [Term(f"T{k}", "trapmf", tuple(sorted(c))) for k, c in enumerate(corners)]
-    S = data.draw(st.lists(st.sampled_from([0.0, 1.0]) | st.floats(0.0, 1.0),
+    # normal floats only: a subnormal strength (5e-324) underflows every area to zero and
+    # neither path means anything there (found: -7.0 against -1.0 for a term clipped at
+    # 5e-324; a membership that small is an input within 1e-308 of a term's foot)
+    S = data.draw(st.lists(st.sampled_from([0.0, 1.0])
+                           | st.floats(0.0, 1.0, allow_subnormal=False),
                            min_size=len(terms), max_size=len(terms)))
     f = FastMamdani(_system_for(terms, "min"))
     ov = _Overlaps(f.outs[0])

@@ -148,7 +148,7 @@ def reach_radius(a2: float = LYNX6.a2, a3: float = LYNX6.a3) -> float:
 
 
 def rod_length(a2: float = LYNX6.a2, a3: float = LYNX6.a3) -> float:
-    """Sum of all |a_i| + |d_i| of the DH table with ``a2``, ``a3`` in place of the arm's, in
+    """Sum of all ``|a_i| + |d_i|`` of the DH table with ``a2``, ``a3`` in place of the arm's, in
     m (ex-2-4-1).
 
     Parameters
@@ -246,7 +246,7 @@ def s1_coefficient(Ra: float = _m.Ra, Kt: float = _m.Kt) -> float:
 
 
 def time_constants(Ra: float = _m.Ra, Kt: float = _m.Kt) -> np.ndarray:
-    """[electrical, mechanical] time constants 1/|p3|, 1/|p2| in s, for ``Ra`` and ``Kt``
+    """[electrical, mechanical] time constants ``1/|p3|``, ``1/|p2|`` in s, for ``Ra`` and ``Kt``
     (``Kb = Kt``; the rest Table 2.2's) (ex-2-5-3).
 
     Parameters

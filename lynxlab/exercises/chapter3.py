@@ -234,7 +234,7 @@ _S34 = (
 # --- 3.5 live PID tuner --------------------------------------------------------------------
 _s = section(_DIR + "05_live_pid_tuner.ipynb")
 
-#: The page's design specification of ex-3-5-1: overshoot in [0, 5] %, rise time in
+#: The page's design specification of ex-3-5-1, overshoot in [0, 5] % and rise time in
 #: [0, 0.04] s (a student's copy gets a band of its own, :mod:`lynxlab.exercises.variants`).
 PID_SPEC = frozen_mapping({"overshoot_pct": (0.0, 5.0), "rise_time": (0.0, 0.04)})
 

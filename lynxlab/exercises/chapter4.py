@@ -236,8 +236,8 @@ _S44 = (
 # --- 4.5 the live FLC tuner ----------------------------------------------------------------
 _s = section(_DIR + "05_live_tuner.ipynb")
 
-#: The page's design specification of ex-4-5-1 (joint 1, home to 120°): overshoot in
-#: [0, 5] %, rise time in [0, 0.05] s (a student's copy gets a band of its own).
+#: The page's design specification of ex-4-5-1 (joint 1, home to 120°), overshoot in
+#: [0, 5] % and rise time in [0, 0.05] s (a student's copy gets a band of its own).
 FLC_SPEC = frozen_mapping({"overshoot_pct": (0.0, 5.0), "rise_time": (0.0, 0.05)})
 
 

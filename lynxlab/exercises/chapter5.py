@@ -102,8 +102,8 @@ _S52 = (
 # --- 5.3 the live supervisor tuner ---------------------------------------------------------
 _s = section(_DIR + "03_live_tuner.ipynb")
 
-#: The page's design specification of ex-5-3-1 (motor 5, 1 rad step, no load): overshoot in
-#: [0, 5] %, rise time in [0, 0.45] s (a student's copy gets a band of its own).
+#: The page's design specification of ex-5-3-1 (motor 5, 1 rad step, no load), overshoot
+#: in [0, 5] % and rise time in [0, 0.45] s (a student's copy gets a band of its own).
 FSC_SPEC = frozen_mapping({"overshoot_pct": (0.0, 5.0), "rise_time": (0.0, 0.45)})
 
 
