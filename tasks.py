@@ -197,7 +197,8 @@ def cmd_test(args) -> int:
         return _run(PY, "-m", "pytest", *args, env=env, check=False)
     # The whole suite. Building the book (every notebook executed) is its longest single
     # step, so it starts first and the tests that do not need it run beside it (niced: the
-    # build is the longest path, they fill the idle core). The book's own tests (marker
+    # build is the longest path, they fill the idle core), the live-browser ones in a
+    # process of their own. The book's own tests (marker
     # "book") start the moment the build is done, beside whatever package tests are still
     # running, and read that build exactly as the built_book fixture would have made it
     # (tests/conftest.py, LYNXLAB_BUILT_BOOK). Nothing in the suite asserts a wall-clock
@@ -207,6 +208,7 @@ def cmd_test(args) -> int:
     shutil.rmtree(out, ignore_errors=True)
     out.mkdir(parents=True)
     log_path, book_log = out / "build.log", out / "book-tests.log"
+    browser_log = out / "browser-tests.log"
     print(f"+ (background) book build -> {out}, log {log_path}", flush=True)
     procs = []
 
@@ -219,7 +221,13 @@ def cmd_test(args) -> int:
         with open(log_path, "w") as log:
             build = start(book_command(out), {**env, **BOOK_ENV}, stdout=log,
                           stderr=subprocess.STDOUT)
-        tests = start([*_nice(), PY, "-m", "pytest", "-m", "not book"], env)
+        # the live-browser tests mostly wait (on JupyterLab, kernels, Chromium): in a second
+        # process of their own they fill the time the others and the build leave idle
+        with open(browser_log, "w") as wlog:
+            browser = start([*_nice(), PY, "-m", "pytest", "-m", "browser and not book",
+                             "-p", "no:cacheprovider", "--basetemp", out / "pytest-browser"],
+                            env, stdout=wlog, stderr=subprocess.STDOUT)
+        tests = start([*_nice(), PY, "-m", "pytest", "-m", "not book and not browser"], env)
         build_rc = build.wait()
         book_rc = None
         if build_rc == 0:
@@ -231,12 +239,14 @@ def cmd_test(args) -> int:
                               "--basetemp", out / "pytest-book"], book_env, stdout=blog,
                              stderr=subprocess.STDOUT)
             book_rc = book.wait()
-        rc = tests.wait()
+        rc = tests.wait() | browser.wait()
     finally:
         for proc in procs:  # Ctrl-C or an error here: leave nothing running
             if proc.poll() is None:
                 proc.terminate()
                 proc.wait()
+    print(f"\n--- the live-browser tests ({browser_log}) ---")
+    print(browser_log.read_text(), flush=True)
     if build_rc != 0:
         print(log_path.read_text()[-20000:])
         print(f"book build failed (exit {build_rc}): the book's tests cannot run")
