@@ -77,7 +77,8 @@ def main(argv=None):
         total_c += c
         print(f"  Monte Carlo {name}: {trials} trials, {w:.2f} s wall, {c:.2f} s cpu "
               f"({int(mc.stable.sum())} stable)")
-        goal_line(f"Monte Carlo {trials} trials {name} (wall)", w, "s", 10.0 / 3, note=load())
+    # issue 23's goal is the three together (1000 trials x 3 <= 10 s); each controller's own
+    # time is printed above, not held to an even third (the FLC does the most work per sample)
     goal_line(f"Monte Carlo {trials} trials x 3 controllers (wall)", total_w, "s", 10.0,
               note=f"cpu {total_c:.1f} s; {load()}")
 
