@@ -14,7 +14,6 @@ import numpy as np
 
 from ..checks import positive_int
 from ..errors import SupervisorError
-from ..fuzzy.defuzz import defuzz
 from .supervisor import FuzzySupervisor, _float_input
 
 #: the grid's term strengths and output columns of recent tables, keyed by everything
@@ -38,26 +37,12 @@ def _defuzz_rows(system, i, rows):
     """Crisp output ``i`` of ``system`` for rows of term strengths, each distinct row once.
 
     What :meth:`lynxlab.fuzzy.inference.MamdaniSystem.evaluate` does after the term
-    strengths (implication, max, defuzzification on the sampled universe), row by row:
-    the same numbers.
+    strengths (implication, max, defuzzification on the sampled universe), by the same
+    code: the same numbers.
     """
-    var, u = system.outputs[i], system.universes[i]
-    T = np.stack([t(u) for t in var.terms])
-    # distinct rows by a sort on the columns (np.unique(axis=0) sorts void records: slower)
-    order = np.lexsort(rows.T[::-1])
-    srt = rows[order]
-    new = np.empty(srt.shape[0], dtype=bool)
-    new[0] = True
-    np.any(srt[1:] != srt[:-1], axis=1, out=new[1:])
-    uniq = srt[new]
-    inv = np.empty(rows.shape[0], dtype=np.intp)
-    inv[order] = np.cumsum(new) - 1
-    vals = np.empty(uniq.shape[0])
-    for a in range(0, uniq.shape[0], 512):
-        s = uniq[a:a + 512, :, None]
-        agg = (np.minimum(s, T) if system.implication == "min" else s * T).max(axis=-2)
-        vals[a:a + 512] = defuzz(u, agg, system.defuzz, empty=system.no_fire[i])
-    return vals[inv]
+    u = system.universes[i]
+    T = np.stack([t(u) for t in system.outputs[i].terms])
+    return system._defuzz_strengths(rows, T, u, system.no_fire[i])
 
 
 def _grid_outputs(supervisor, fe, fd, k, chunk=40_000):
