@@ -304,24 +304,36 @@ def run_until_interrupted(cmd, env=None, *, stop_timeout: float = 60.0) -> int:
     (0 after a stop on Ctrl-C).
     """
     import signal
+    import time
 
-    print("+", " ".join(str(c) for c in cmd), flush=True)
-    proc = subprocess.Popen([str(c) for c in cmd], cwd=ROOT, env=env,
-                            stdin=subprocess.DEVNULL, start_new_session=os.name != "nt")
-    stopping = False
-    while True:
-        try:
-            rc = proc.wait(timeout=stop_timeout if stopping else None)
-            return 0 if stopping and rc in (0, -signal.SIGTERM) else rc
-        except KeyboardInterrupt:
-            if not stopping:
-                print("\nCtrl-C: stopping JupyterLab and its kernels ...", flush=True)
-            stopping = True
-            proc.send_signal(signal.SIGTERM if os.name != "nt" else signal.CTRL_BREAK_EVENT)
-        except subprocess.TimeoutExpired:
-            print(f"JupyterLab did not stop within {stop_timeout:g} s: killing it", flush=True)
-            proc.kill()
-            return proc.wait()
+    # Ctrl-C only sets a flag, from before the server starts: a KeyboardInterrupt raised
+    # between starting it and waiting on it would leave the server running, orphaned
+    interrupts = []
+    previous = signal.signal(signal.SIGINT, lambda sig, frame: interrupts.append(sig))
+    try:
+        print("+", " ".join(str(c) for c in cmd), flush=True)
+        proc = subprocess.Popen([str(c) for c in cmd], cwd=ROOT, env=env,
+                                stdin=subprocess.DEVNULL, start_new_session=os.name != "nt")
+        last_stop = None  # when the last Ctrl-C passed the stop on
+        while True:
+            try:
+                rc = proc.wait(timeout=0.1)
+                return 0 if last_stop is not None and rc in (0, -signal.SIGTERM) else rc
+            except subprocess.TimeoutExpired:
+                pass
+            if interrupts:
+                interrupts.clear()
+                if last_stop is None:
+                    print("\nCtrl-C: stopping JupyterLab and its kernels ...", flush=True)
+                last_stop = time.monotonic()
+                proc.send_signal(signal.SIGTERM if os.name != "nt" else signal.CTRL_BREAK_EVENT)
+            elif last_stop is not None and time.monotonic() - last_stop > stop_timeout:
+                print(f"JupyterLab did not stop within {stop_timeout:g} s: killing it",
+                      flush=True)
+                proc.kill()
+                return proc.wait()
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def cmd_lab(args) -> int:

@@ -75,6 +75,47 @@ def test_ctrl_c_stops_the_server_cleanly_and_waits_for_it(tmp_path):
     assert (tmp_path / "jpserver.json.log").read_text() == "TERM"
 
 
+# Ctrl-C the moment the server has started, before the runner waits on it: the server
+# must still get its stop and the runner must exit cleanly (no orphaned server).
+EARLY_RUNNER = textwrap.dedent("""
+    import importlib.util, os, signal, subprocess, sys
+    spec = importlib.util.spec_from_file_location("t", sys.argv[1])
+    t = importlib.util.module_from_spec(spec); spec.loader.exec_module(t)
+    real = subprocess.Popen
+    def popen(*a, **k):
+        p = real(*a, **k)
+        os.kill(os.getpid(), signal.SIGINT)
+        return p
+    t.subprocess.Popen = popen
+    sys.exit(t.run_until_interrupted([sys.executable, "-c", sys.argv[2], sys.argv[3]]))
+""")
+
+
+@pytest.mark.skipif(os.name == "nt", reason="POSIX signals")
+def test_a_ctrl_c_right_after_the_start_still_stops_the_server(tmp_path):
+    runtime = tmp_path / "jpserver.json"
+    server = FAKE_SERVER.replace('write("running")', 'write(str(os.getpid()))')
+    proc = subprocess.Popen([sys.executable, "-c", EARLY_RUNNER, str(ROOT / "tasks.py"),
+                             server, str(runtime)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        out, err = proc.communicate(timeout=60)
+        assert proc.returncode == 0, (out, err)
+        assert "Traceback" not in err, err
+        assert "stopping JupyterLab" in out
+        time.sleep(1.5)  # a server that started late has had time to write its pid
+        if runtime.exists():  # it started: then it must have been stopped
+            pid = int(runtime.read_text())
+            with pytest.raises(ProcessLookupError):
+                os.kill(pid, 0)
+    finally:
+        if runtime.exists() and runtime.read_text().isdigit():
+            try:
+                os.kill(int(runtime.read_text()), signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+
+
 def test_live_or_static_rests_on_the_variable_only(monkeypatch):
     from lynxlab.viz import context
 
