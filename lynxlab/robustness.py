@@ -123,12 +123,17 @@ def _failing_columns(res, k, n):
     reference or the load) is fixed, so when every trial has the same reference and load
     one verdict over all columns names them
     (:attr:`~lynxlab.engine.stability.StabilityVerdict.joints`) in one pass over the record;
-    otherwise (or when the record itself is unbounded) it is one verdict per trial.
+    otherwise (or when the record itself is unbounded) it is one verdict per trial. That
+    verdict is the run's own :attr:`~lynxlab.engine.RunResult.verdict` when the run had no
+    joint limits (the same rule on the same record).
     """
     T = res.t.size
     r3, d3 = res.r.reshape(T, k, n), res.d.reshape(T, k, n)
     if (r3 == r3[:, :1]).all() and (d3 == d3[:, :1]).all():
-        v = run_verdict(res.t, res.r, res.theta, d=res.d)
+        # the run's own verdict is this one when it was judged without joint limits
+        # (run_ijc's): no second pass over the (T, k n) record
+        v = (res.verdict if res.limits is None and res.completed
+             else run_verdict(res.t, res.r, res.theta, d=res.d))
         if v.part != "bounded":
             return np.array(v.joints, dtype=int)
     bad = []
@@ -259,11 +264,10 @@ def _spread(a, q_lo, q_hi, axis):
     """``P_hi - P_lo`` of ``a`` along ``axis``: numpy's default ("linear") percentiles.
 
     Read off one sort (several times quicker than two ``np.percentile`` partitions on a
-    bootstrap's (resamples, trials, n) array); NaN-aware (slower) only if NaN is present.
+    bootstrap's (resamples, trials, n) array); with NaN present, :func:`_nan_spread`.
     """
     if np.isnan(a).any():
-        lo, hi = np.nanpercentile(a, [q_lo, q_hi], axis=axis)
-        return hi - lo
+        return _nan_spread(a, q_lo, q_hi, axis)
     x = np.sort(np.moveaxis(a, axis, -1), axis=-1)
     N = x.shape[-1]
 
@@ -274,6 +278,38 @@ def _spread(a, q_lo, q_hi, axis):
         return x[..., i] + (x[..., j] - x[..., i]) * (h - i)
 
     return pick(q_hi) - pick(q_lo)
+
+
+def _nan_spread(a, q_lo, q_hi, axis):
+    """``np.nanpercentile(a, [q_hi])  - np.nanpercentile(a, [q_lo])`` along ``axis``, bit for bit.
+
+    ``np.nanpercentile`` drops the NaN of every 1-D slice and interpolates its sorted
+    values one slice at a time (``apply_along_axis``: 5000 Python-level calls on a
+    bootstrap's (1000, 1000, 5) array). Here one sort puts every slice's NaN last and
+    numpy's own "linear" rule is applied to all slices at once, with its exact operations
+    (virtual index ``(c - 1) * (q / 100)`` for ``c`` measured values, its two-sided lerp);
+    a slice with no measured value gives NaN, as numpy does.
+    """
+    x = np.sort(np.moveaxis(a, axis, -1), axis=-1)  # NaN sort last
+    c = (~np.isnan(x)).sum(axis=-1)
+    top = np.maximum(c - 1, 0)[..., None]
+
+    def pick(q):
+        virtual = (c - 1) * np.true_divide(q, 100)
+        prev = np.floor(virtual)
+        last = virtual >= c - 1  # numpy's index -1 (the last measured value) there
+        gamma = (virtual - np.where(last, -1.0, prev))[..., None]
+        i = np.where(last, c - 1, prev).astype(np.intp)[..., None]
+        lo = np.take_along_axis(x, np.maximum(i, 0), axis=-1)
+        hi = np.take_along_axis(x, np.clip(i + 1, 0, top), axis=-1)
+        diff = hi - lo
+        out = lo + diff * gamma
+        np.subtract(hi, diff * (1 - gamma), out=out, where=gamma >= 0.5)
+        return out[..., 0]
+
+    s = pick(q_hi) - pick(q_lo)
+    s[c == 0] = np.nan
+    return s
 
 
 def spread_ci(a, b=None, *, q=(5.0, 95.0), n_boot: int = 1000, level: float = 0.95,

@@ -1,9 +1,12 @@
 """Monte Carlo motor-parameter perturbation."""
 
 import dataclasses
+import warnings
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from lynxlab import ijc, robustness
 from lynxlab.motor import LYNX6_MOTORS
@@ -59,3 +62,34 @@ def test_a_wider_spread_widens_the_overshoot_range():
     rng = lambda a: np.nanmax(a[:, 0]) - np.nanmin(a[:, 0])  # noqa: E731
     assert rng(wide.overshoot_pct) > rng(narrow.overshoot_pct)
     assert dataclasses.is_dataclass(wide)
+
+
+@given(st.integers(0, 2 ** 32 - 1), st.integers(1, 30), st.integers(1, 3),
+       st.floats(0.0, 1.0), st.sampled_from([(5.0, 95.0), (0.0, 100.0), (2.5, 97.5),
+                                             (50.0, 50.5)]))
+def test_nan_spread_is_numpys_nanpercentile_bit_for_bit(seed, trials, n, nan_share, q):
+    # the bootstrap's NaN-aware spread is vectorised: it must stay np.nanpercentile's
+    # numbers exactly (ties, single measured values and all-NaN slices included)
+    rng = np.random.default_rng(seed)
+    a = np.round(rng.normal(size=(4, trials, n)), int(rng.integers(0, 4)))
+    a[rng.random(a.shape) < nan_share] = np.nan
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "All-NaN slice", RuntimeWarning)
+        lo, hi = np.nanpercentile(a, list(q), axis=1)
+    np.testing.assert_array_equal(robustness._nan_spread(a, *q, axis=1), hi - lo)
+
+
+def test_spread_ci_with_unmeasured_trials_is_the_nanpercentile_bootstrap():
+    # the interval of figures with NaN (unstable trials) against numpy's own route
+    rng = np.random.default_rng(3)
+    a = rng.normal(size=(60, 2))
+    a[rng.random(a.shape) < 0.2] = np.nan
+    ci = robustness.spread_ci(a, n_boot=200, seed=5)
+    idx = np.random.default_rng(5).integers(0, 60, size=(200, 60))
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "All-NaN slice", RuntimeWarning)
+        lo, hi = np.nanpercentile(a[idx], [5.0, 95.0], axis=1)
+    alpha = 100.0 * (1.0 - 0.95) / 2.0  # spread_ci's own level arithmetic
+    blo, bhi = np.nanpercentile(hi - lo, [alpha, 100.0 - alpha], axis=0)
+    np.testing.assert_array_equal(ci.low, blo)
+    np.testing.assert_array_equal(ci.high, bhi)
