@@ -82,3 +82,62 @@ def test_motor_only_feedforward_needs_no_arm():
         ModelFeedforward(course_pid(m), LYNX6_ARM, m, "computed_torque")
     with pytest.raises(ValueError, match="Kp"):
         PDGravity(LYNX6_ARM, m, -1.0, 0.1)
+
+
+class _Zero:
+    """A feedback controller that outputs nothing (only the feedforward acts)."""
+
+    def reset(self, n):
+        self.n = n
+
+    def step(self, r, y, dt):
+        return np.zeros(self.n)
+
+
+@pytest.mark.parametrize("mode", ["motor", "computed_torque"])
+def test_plan_feedforward_is_the_per_sample_formula_and_cannot_be_changed(mode):
+    # the plan's samples are evaluated a block at a time and the model's volts replayed
+    # across resets (the step doubling): the same numbers as one evaluation per sample
+    m = _motors(10.0)
+    traj = quintic(np.zeros(5), TARGET, T=0.3)
+    ff = ModelFeedforward(_Zero(), LYNX6_ARM, m, mode, traj)
+    dt, y = 1e-3, np.zeros(5)
+    from lynxlab.symbolic.lagrange import lagrange_model
+    model, inv = lagrange_model(LYNX6_ARM), ff._inv
+    for _run in range(2):  # the second run replays the first's cache
+        ff.reset(5)
+        for k in range(700):  # past the block of 512 samples and the end of the move
+            u = ff.step(y, y, dt)
+            t = k * dt
+            qd, wd, ad = traj.position(t), traj.velocity(t), traj.acceleration(t)
+            tau = np.zeros(5)
+            if mode == "computed_torque":
+                M, h, _ = model.mass_bias(qd, wd)
+                tau = M @ ad + h
+            np.testing.assert_array_equal(u, inv.volts(tau, wd, ad), err_msg=f"k={k}")
+            u[:] = 1e9  # the caller's array is its own
+            tel = ff.telemetry()["u_model"]
+            with pytest.raises(ValueError):
+                tel[0] = 1e9  # the cached volts are read-only
+    ff.step(y, y, 2e-3)  # another sample time: evaluated afresh, not a stale row
+    t = 700 * 2e-3
+    np.testing.assert_array_equal(ff.telemetry()["u_model"],
+                                  inv.volts(np.zeros(5) if mode == "motor" else
+                                            (lambda M, h: M @ traj.acceleration(t) + h)(
+                                                *model.mass_bias(traj.position(t),
+                                                                 traj.velocity(t))[:2]),
+                                            traj.velocity(t), traj.acceleration(t)))
+
+
+def test_computed_torque_plan_rows_are_the_trajectorys():
+    m = _motors(10.0)
+    traj = quintic(np.zeros(5), TARGET, T=0.3)
+    ct = ComputedTorque(LYNX6_ARM, m, 30.0, 1.0, traj)
+    ct.reset(5)
+    for k in (0, 1, 511, 512, 900):
+        q, w, a = ct._plan(k, 1e-3)
+        t = k * 1e-3
+        for got, want in ((q, traj.position(t)), (w, traj.velocity(t)),
+                          (a, traj.acceleration(t))):
+            np.testing.assert_array_equal(got, want)
+            assert not got.flags.writeable

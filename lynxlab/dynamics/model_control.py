@@ -83,6 +83,35 @@ class _MotorInverse:
         self._i = None
 
 
+class _PlanSamples:
+    """A trajectory's position, speed and acceleration at the samples ``t_k = k dt``.
+
+    Evaluated a block of samples at a time (the same elementwise operations as one call
+    per sample, so the same numbers bit for bit) and kept across the runs of a step
+    doubling, which reset the controller but replay the same clock.
+    """
+
+    BLOCK = 512
+
+    def __init__(self, trajectory):
+        self.trajectory = trajectory
+        self._dt, self._rows = None, ()
+
+    def __call__(self, k: int, dt: float):
+        """``(q_d, q'_d, q''_d)`` at sample ``k`` (read-only (n,) rows)."""
+        if dt != self._dt or k >= len(self._rows[0]):
+            if dt != self._dt:
+                self._dt, self._rows = dt, ((), (), ())
+            k0 = len(self._rows[0])
+            t = np.arange(k0, max(k + 1, k0 + self.BLOCK)) * dt
+            tr = self.trajectory
+            new = (tr.position(t), tr.velocity(t), tr.acceleration(t))
+            for a in new:
+                a.flags.writeable = False
+            self._rows = tuple((*old, *a) for old, a in zip(self._rows, new, strict=True))
+        return self._rows[0][k], self._rows[1][k], self._rows[2][k]
+
+
 def _arm(arm, required: bool):
     if arm is None and not required:
         return None
@@ -118,6 +147,11 @@ class ModelFeedforward:
         self.controller, self.arm, self.mode, self.trajectory = controller, arm, mode, trajectory
         self._inv = _MotorInverse(arm if mode != "motor" else None, motors,
                                   None if arm is None else arm.n)
+        # along the plan the model's volts depend on the sample only: computed once per
+        # sample time and replayed by the later runs of a step doubling
+        self._plan = None if trajectory is None else _PlanSamples(trajectory)
+        self._uff_at: dict = {}
+        self._uff_for = mode
 
     def reset(self, n: int) -> None:
         """Reset the controller and the clock.
@@ -129,6 +163,10 @@ class ModelFeedforward:
         """
         self.controller.reset(n)
         self._k, self._uff = 0, np.zeros(n)
+        if self._plan is None or self._plan.trajectory is not self.trajectory \
+                or self._uff_for != self.mode:  # attributes changed since: start afresh
+            self._plan = None if self.trajectory is None else _PlanSamples(self.trajectory)
+            self._uff_at, self._uff_for = {}, self.mode
 
     def step(self, r, y, dt):
         """Feedback voltage plus the model's, V.
@@ -146,14 +184,17 @@ class ModelFeedforward:
             _, _, g = inv.model.mass_bias(np.asarray(y, dtype=float), np.zeros_like(u))
             uff = inv.p["Ra"] * g / (inv.p["gr"] * inv.p["Kt"])
         else:
-            t = self._k * dt
-            qd, wd, ad = (self.trajectory.position(t), self.trajectory.velocity(t),
-                          self.trajectory.acceleration(t))
-            tau = np.zeros_like(u)
-            if self.mode == "computed_torque":
-                M, h, _ = inv.model.mass_bias(qd, wd)
-                tau = M @ ad + h
-            uff = inv.volts(tau, wd, ad)
+            key = (self._k, dt)
+            uff = self._uff_at.get(key)
+            if uff is None:
+                qd, wd, ad = self._plan(self._k, dt)
+                tau = np.zeros_like(u)
+                if self.mode == "computed_torque":
+                    M, h, _ = inv.model.mass_bias(qd, wd)
+                    tau = M @ ad + h
+                uff = inv.volts(tau, wd, ad)
+                uff.flags.writeable = False
+                self._uff_at[key] = uff
         self._k += 1
         self._uff = uff
         return u + uff
@@ -275,6 +316,7 @@ class ComputedTorque:
         self.wn = real_scalar("wn", wn, positive=True, unit="rad/s")
         self.zeta = real_scalar("zeta", zeta, positive=True)
         self.trajectory = trajectory
+        self._plan = None if trajectory is None else _PlanSamples(trajectory)
         self._speed = _SpeedEstimate()
 
     def error_poles(self) -> np.ndarray:
@@ -292,6 +334,10 @@ class ComputedTorque:
         self._speed.reset(n)
         self._inv.reset()
         self._k = 0
+        if self.trajectory is None:
+            self._plan = None
+        elif self._plan is None or self._plan.trajectory is not self.trajectory:
+            self._plan = _PlanSamples(self.trajectory)
 
     def step(self, r, y, dt):
         """Voltages, V.
@@ -308,8 +354,7 @@ class ComputedTorque:
         if self.trajectory is None:
             wd = ad = np.zeros_like(y)
         else:
-            t = self._k * dt
-            wd, ad = self.trajectory.velocity(t), self.trajectory.acceleration(t)
+            _, wd, ad = self._plan(self._k, dt)
         self._k += 1
         a = ad + 2 * self.zeta * self.wn * (wd - w) + self.wn ** 2 * (np.asarray(r, float) - y)
         inv = self._inv
