@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lynxlab import thesis
 from lynxlab.dynamics import (
@@ -135,3 +137,27 @@ class _Bad:
 
     def step(self, r, y, dt):
         return np.zeros(3)
+
+
+@settings(max_examples=60, deadline=None)  # the first example derives the model
+@given(st.lists(st.floats(-7.0, 7.0), min_size=5, max_size=5),
+       st.lists(st.floats(-50.0, 50.0), min_size=5, max_size=5))
+def test_the_one_state_evaluator_is_the_models_mass_bias_bit_for_bit(q, qd):
+    # the simulation's per-state path (one buffer, the factors multiplied in np.prod's
+    # order) must give the compiled model's numbers exactly, not merely close
+    from lynxlab.dynamics.coupled import _OneState
+    from lynxlab.symbolic.lagrange import lagrange_model
+
+    model = lagrange_model(LYNX6_ARM)
+    fast = _OneState(model)
+    q, qd = np.array(q), np.array(qd)
+    for got, want in zip(fast(q, qd), model.mass_bias(q, qd), strict=True):
+        np.testing.assert_array_equal(got, want)
+    M, h, g = fast(q, qd)
+    fast(q + 1.0, -qd)  # a later call must not change what an earlier one returned
+    for got, want in zip((M, h, g), model.mass_bias(q, qd), strict=True):
+        np.testing.assert_array_equal(got, want)
+    batch = np.stack([q, q + 0.5])  # a batch falls back to the model itself
+    for got, want in zip(fast(batch, np.stack([qd, qd])),
+                         model.mass_bias(batch, np.stack([qd, qd])), strict=True):
+        np.testing.assert_array_equal(got, want)

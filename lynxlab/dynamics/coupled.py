@@ -157,14 +157,51 @@ def coupled_rhs(arm: RigidArm, plants, dynamics: str = "compiled"):
 
 def _evaluator(arm: RigidArm, dynamics: str):
     if dynamics == "compiled":
-        # sympy is heavy: imported only when the compiled path is asked for
         # sympy (heavy) only when the compiled model is asked for
         from ..symbolic.lagrange import lagrange_model
 
-        return lagrange_model(arm).mass_bias
+        return _OneState(lagrange_model(arm))
     if dynamics == "numeric":
         return arm._mass_bias
     raise ValueError(f"dynamics must be one of {DYNAMICS_PATHS}, got {dynamics!r}")
+
+
+class _OneState:
+    """``model.mass_bias`` for the one (n,) state of a simulation step, bit for bit.
+
+    :meth:`lynxlab.symbolic.lagrange.LagrangeModel.mass_bias` serves any batch shape; a
+    simulation asks for one state per sub-step, where numpy's per-call overheads
+    (``concatenate``, the ``(K, D)`` gather of ``np.prod``) cost as much as the arithmetic.
+    Here ``[1, cos q, sin q]`` is written into one buffer and each monomial's factors are
+    multiplied in the same left-to-right order as ``np.prod`` over its ``D`` factors
+    (a product of ``D`` <= 8 numbers is reduced sequentially), then the same coefficient
+    products: the same numbers (the tests hold the two equal), about twice as fast.
+    """
+
+    def __init__(self, model):
+        self.model = model
+        factors, _ = model._eval
+        self._cols = [np.ascontiguousarray(c) for c in factors.T]
+        self._hot, self._n = model._hot, model.n
+        self._x = np.ones(1 + 2 * model.n)
+
+    def __call__(self, q, qd):
+        n, x = self._n, self._x
+        if q.shape != (n,):  # a batch: the model's own evaluation
+            return self.model.mass_bias(q, qd)
+        np.cos(q, out=x[1:n + 1])
+        np.sin(q, out=x[n + 1:])
+        take = x.take
+        cols = self._cols
+        mon = take(cols[0])
+        for c in cols[1:]:
+            mon *= take(c)
+        v = mon @ self._hot
+        nn = n * n
+        G = v[nn:nn + n ** 3].reshape(n, nn)
+        g = v[nn + n ** 3:]
+        return (v[:nn].reshape(n, n),
+                (G @ (qd[:, None] * qd[None, :]).reshape(nn, 1))[:, 0] + g, g)
 
 
 def arm_terms(arm: RigidArm, q, qd, qdd):

@@ -64,8 +64,10 @@ class _MotorInverse:
         if arm is not None:
             # sympy (heavy) only when a model-based controller is built
             from ..symbolic.lagrange import lagrange_model
+            from .coupled import _OneState
 
             self.model = lagrange_model(arm)
+            self.mass_bias = _OneState(self.model)  # the same numbers, per state faster
 
     def volts(self, tau, w, a, dt=None):
         """``Ra i + Kb q'`` (and ``La di/dt`` by a backward difference when ``dt`` is given)."""
@@ -181,7 +183,7 @@ class ModelFeedforward:
         u = np.asarray(self.controller.step(r, y, dt), dtype=float)
         inv = self._inv
         if self.mode == "gravity":
-            _, _, g = inv.model.mass_bias(np.asarray(y, dtype=float), np.zeros_like(u))
+            _, _, g = inv.mass_bias(np.asarray(y, dtype=float), np.zeros_like(u, dtype=float))
             uff = inv.p["Ra"] * g / (inv.p["gr"] * inv.p["Kt"])
         else:
             key = (self._k, dt)
@@ -190,7 +192,7 @@ class ModelFeedforward:
                 qd, wd, ad = self._plan(self._k, dt)
                 tau = np.zeros_like(u)
                 if self.mode == "computed_torque":
-                    M, h, _ = inv.model.mass_bias(qd, wd)
+                    M, h, _ = inv.mass_bias(qd, wd)
                     tau = M @ ad + h
                 uff = inv.volts(tau, wd, ad)
                 uff.flags.writeable = False
@@ -286,7 +288,7 @@ class PDGravity:
         y = np.asarray(y, dtype=float)
         w = self._speed(y, dt)
         inv = self._inv
-        _, _, g = inv.model.mass_bias(y, np.zeros_like(y))
+        _, _, g = inv.mass_bias(y, np.zeros_like(y))
         return self.Kp * (np.asarray(r, float) - y) - self.Kd * w \
             + inv.p["Ra"] * g / (inv.p["gr"] * inv.p["Kt"])
 
@@ -358,5 +360,5 @@ class ComputedTorque:
         self._k += 1
         a = ad + 2 * self.zeta * self.wn * (wd - w) + self.wn ** 2 * (np.asarray(r, float) - y)
         inv = self._inv
-        M, h, _ = inv.model.mass_bias(y, w)
+        M, h, _ = inv.mass_bias(y, w)
         return inv.volts(M @ a + h, w, a, dt)
