@@ -80,11 +80,17 @@ class IJCGains:
                 for j in range(len(self.Kp))]
 
 
+@functools.lru_cache(maxsize=64)
+def _design_one(motor, overshoot_pct: float, speedup: float, pi_zero: float):
+    # one design per distinct motor: a joint set repeats its motor (servo_motors: four)
+    return root_locus_design(motor.tf(), overshoot_pct=overshoot_pct, speedup=speedup,
+                             pi_zero=pi_zero)
+
+
 @functools.lru_cache(maxsize=16)
 def _design_cached(motors: tuple, overshoot_pct: float, speedup: float, pi_zero: float):
 
-    return tuple(root_locus_design(m.tf(), overshoot_pct=overshoot_pct, speedup=speedup,
-                                   pi_zero=pi_zero) for m in motors)
+    return tuple(_design_one(m, overshoot_pct, speedup, pi_zero) for m in motors)
 
 
 def course_pid_gains(motors=LYNX6_MOTORS, *, overshoot_pct: float | None = None,

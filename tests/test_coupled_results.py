@@ -138,3 +138,18 @@ def test_the_page_types_no_measured_number():
         typed += [x for x in re.findall(r"(?<![\w.-])\d+(?:\.\d+)?\s*(?:°|%|&nbsp;%)", s)
                   if x.replace(" ", "") not in {"0.5°", "1°", "180°", "30%", "40%"}]
     assert not typed, f"typed measured numbers in 7.6's prose: {typed}"
+
+
+def test_course_gains_of_a_repeated_motor_are_its_own_design():
+    # the designs are cached per distinct motor (a servo set repeats one motor on four
+    # joints): each joint's gains are still that joint's own Appendix B design
+    from lynxlab.ijc import course_pid_gains
+    from lynxlab.tuning import root_locus_design
+
+    motors = study.servo_motors(7.0)
+    g = course_pid_gains(motors)
+    for j, m in enumerate(motors):
+        d = root_locus_design(m.tf(), overshoot_pct=10.0, speedup=1.5, pi_zero=0.1)
+        assert (g.Kp[j], g.Ki[j], g.Kd[j]) == (d.Kp, d.Ki, d.Kd)
+    with pytest.raises(ValueError):
+        g.Kp[0] = 0.0  # the shared design's gains are read-only copies
