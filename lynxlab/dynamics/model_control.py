@@ -42,6 +42,7 @@ import numpy as np
 
 from ..checks import controller_protocol, per_joint, real_scalar
 from ..motor import motor_sequence
+from .coupled import _OneState
 from .rigid_body import RigidArm
 
 __all__ = ["ModelFeedforward", "PDGravity", "ComputedTorque", "FEEDFORWARD_MODES"]
@@ -64,7 +65,6 @@ class _MotorInverse:
         if arm is not None:
             # sympy (heavy) only when a model-based controller is built
             from ..symbolic.lagrange import lagrange_model
-            from .coupled import _OneState
 
             self.model = lagrange_model(arm)
             self.mass_bias = _OneState(self.model)  # the same numbers, per state faster
