@@ -118,3 +118,34 @@ def test_every_glued_number_in_the_prose_is_glued_by_a_cell(path):
     missing = unglued([c.source for c in nb.cells if c.cell_type == "markdown"],
                       [c.source for c in nb.cells if c.cell_type == "code"])
     assert not missing, f"{path.name}: glue roles without a glue call: {missing}"
+
+
+@pytest.mark.parametrize("value", [1.25, 3, "a few", -0.0, 1e-300])
+def test_put_sends_myst_nbs_own_glue_message(monkeypatch, value):
+    # prose.put glues without importing myst_nb (its module pulls in nbformat/jsonschema):
+    # the display message must stay exactly the one myst_nb.glue sends
+    import IPython.display
+    import myst_nb.ext.glue as mg
+
+    from lynxlab.results import prose
+
+    sent = []
+    monkeypatch.setattr(IPython.display, "display",
+                        lambda *a, **kw: sent.append((a, kw)))
+    monkeypatch.setattr(mg, "ipy_display", lambda *a, **kw: sent.append((a, kw)))
+    prose.put("key", value)
+    mg.glue("key", value, display=False)
+    assert len(sent) == 2 and sent[0] == sent[1]
+    assert prose.GLUE_PREFIX == mg.GLUE_PREFIX
+
+
+def test_put_does_not_import_nbformat():
+    # the ~2 s of CPU per gluing page: nbformat -> jsonschema compiles its grammars
+    import subprocess
+    import sys
+
+    code = ("import sys; from lynxlab.results.prose import put; put('x', 1.5); "
+            "print('nbformat' in sys.modules, 'jsonschema' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         cwd=ROOT, check=True)
+    assert out.stdout.strip().splitlines()[-1] == "False False"

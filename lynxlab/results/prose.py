@@ -24,8 +24,6 @@ def put(name: str, value) -> None:
     value : str, number or numpy scalar
         A string is glued as it is; anything else as the plain Python number it holds.
     """
-    from myst_nb import glue  # only in a notebook
-
     if not isinstance(name, str) or not name:
         raise TypeError(f"name must be a non-empty string, got {name!r}")
     if not isinstance(value, str):
@@ -33,4 +31,25 @@ def put(name: str, value) -> None:
         if arr.ndim != 0 or arr.dtype.kind not in "biuf":
             raise TypeError(f"value must be a string or one real number, got {value!r}")
         value = arr.item()
-    glue(name, value, display=False)
+    _glue(name, value)
+
+
+#: myst-nb's prefix of a glued value's MIME types (``myst_nb.ext.glue.GLUE_PREFIX``).
+GLUE_PREFIX = "application/papermill.record/"
+
+
+def _glue(name: str, value) -> None:
+    """``myst_nb.glue(name, value, display=False)``: the same display message, cheaper.
+
+    myst-nb's own function is these lines, but its module imports ``nbformat`` (and with
+    it ``jsonschema``, whose RFC 3987 grammars are compiled at import: about 2 s of CPU in
+    every kernel that glues a number). ``tests/test_prose_numbers.py`` checks the message
+    equals myst-nb's.
+    """
+    # IPython only in a kernel (put is called from notebooks)
+    from IPython.core.formatters import format_display_data
+    from IPython.display import display
+
+    bundle, metadata = format_display_data(value)
+    metadata["scrapbook"] = dict(name=name, mime_prefix=GLUE_PREFIX)
+    display({GLUE_PREFIX + k: v for k, v in bundle.items()}, raw=True, metadata=metadata)
