@@ -172,16 +172,18 @@ class _OneState:
     :meth:`lynxlab.symbolic.lagrange.LagrangeModel.mass_bias` serves any batch shape; a
     simulation asks for one state per sub-step, where numpy's per-call overheads
     (``concatenate``, the ``(K, D)`` gather of ``np.prod``) cost as much as the arithmetic.
-    Here ``[1, cos q, sin q]`` is written into one buffer and each monomial's factors are
-    multiplied in the same left-to-right order as ``np.prod`` over its ``D`` factors
-    (a product of ``D`` <= 8 numbers is reduced sequentially), then the same coefficient
-    products: the same numbers (the tests hold the two equal), about twice as fast.
+    Here ``[1, cos q, sin q]`` is written into one buffer, gathered as a ``(D, K)`` table
+    (factor ``d`` of every monomial in row ``d``) and reduced over the rows, which
+    multiplies each monomial's factors in the same left-to-right order as ``np.prod`` over
+    its ``D`` factors (a product of ``D`` <= 8 numbers is reduced sequentially), then the
+    same coefficient products: the same numbers (the tests hold the two equal), about
+    twice as fast.
     """
 
     def __init__(self, model):
         self.model = model
         factors, _ = model._eval
-        self._cols = [np.ascontiguousarray(c) for c in factors.T]
+        self._rows = np.ascontiguousarray(factors.T)
         self._hot, self._n = model._hot, model.n
         self._x = np.ones(1 + 2 * model.n)
 
@@ -191,12 +193,7 @@ class _OneState:
             return self.model.mass_bias(q, qd)
         np.cos(q, out=x[1:n + 1])
         np.sin(q, out=x[n + 1:])
-        take = x.take
-        cols = self._cols
-        mon = take(cols[0])
-        for c in cols[1:]:
-            mon *= take(c)
-        v = mon @ self._hot
+        v = np.multiply.reduce(x.take(self._rows), axis=0) @ self._hot
         nn = n * n
         G = v[nn:nn + n ** 3].reshape(n, nn)
         g = v[nn + n ** 3:]
