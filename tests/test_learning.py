@@ -102,6 +102,94 @@ def test_table_flc_with_table_c2_is_the_thesis_flc():
                                thesis_flc().surface(E, DE), rtol=1e-12, atol=1e-12)
 
 
+def _table_flc_reference(c, E, DE):
+    """TableFLC's output by the dense formulation (every term of every corner cell): the
+    strengths max_c w_c [t_c == term], then FastMamdani's centroid."""
+    E, DE = np.broadcast_arrays(np.asarray(E, float), np.asarray(DE, float))
+    mus, ks = [], []
+    for x, v in zip((E, DE), SYSTEM.inputs, strict=True):
+        p = np.array([t.params[1] for t in v.terms])
+        x = np.clip(x, v.lo, v.hi)
+        k = np.clip(np.searchsorted(p, x, side="right") - 1, 0, p.size - 2)
+        a, b = p[k], p[k + 1]
+        mus.append(np.clip(np.stack(((b - x) / (b - a), (x - a) / (b - a))), 0.0, 1.0))
+        ks.append(k)
+    (ea, eb), (da, db) = mus
+    i, j = ks
+    T = c.tables
+    col = np.arange(E.size).reshape(E.shape) if T.shape[0] > 1 else 0
+    w = np.stack((np.minimum(ea, da), np.minimum(ea, db), np.minimum(eb, da),
+                  np.minimum(eb, db)), axis=-1)
+    t = np.stack((T[col, i, j], T[col, i, j + 1], T[col, i + 1, j], T[col, i + 1, j + 1]),
+                 axis=-1)
+    s = (w[..., None] * (t[..., None] == np.arange(7))).max(axis=-2)
+    return c._engine._centroid(0, s), s.max(-1) > 0
+
+
+@settings(max_examples=25, deadline=None, derandomize=True)
+@given(st.integers(1, 60), st.integers(0, 2**32 - 1))
+def test_table_flc_gathers_the_strengths_of_the_dense_formulation_bit_for_bit(n, seed):
+    # fuzzy_output collects the four corner cells' strengths by index (the run's hot path);
+    # it must be the dense formulation to the bit, signed zeros, edges and clipping included
+    rng = np.random.default_rng(seed)
+    A = rng.integers(-1, 7, (n, 7, 7))
+    A[:, 3, 3] = 3
+    special = np.array([-0.0, 0.0, 160.0, -160.0, 53.333333333333336, 1e300, -np.inf,
+                        100.0, -100.0, 200.0])
+    E = np.where(rng.random(n) < 0.3, rng.choice(special, n), rng.uniform(-200, 200, n))
+    DE = np.where(rng.random(n) < 0.3, rng.choice(special, n), rng.uniform(-130, 130, n))
+    for c in (TableFLC(A), TableFLC(A[0])):
+        U, fired = c.fuzzy_output(E, DE)
+        U0, fired0 = _table_flc_reference(c, E, DE)
+        np.testing.assert_array_equal(U, U0)
+        np.testing.assert_array_equal(np.signbit(U), np.signbit(U0))
+        np.testing.assert_array_equal(fired, fired0)
+    c = TableFLC(A[0])
+    E2, DE2 = np.meshgrid(np.linspace(-170, 170, 9), np.linspace(-110, 110, 7))
+    for args in ((E2, DE2), (-E2, -DE2), (E2[0], 5.0), (3.0, -2.0)):
+        U, fired = c.fuzzy_output(*args)
+        U0, fired0 = _table_flc_reference(c, *args)
+        assert U.shape == U0.shape and fired.shape == fired0.shape
+        np.testing.assert_array_equal(U, U0)
+        np.testing.assert_array_equal(fired, fired0)
+
+
+def test_cost_runs_without_telemetry_are_the_same_runs():
+    # rule_cost simulates without telemetry (or with "fired" only): the runs must not change
+    from lynxlab.fuzzy.rule_search import _batch_run
+    A = np.stack([table_array(thesis.TABLE_C_2), table_array(lr.wang_mendel_variant(()).table)])
+    runs = {r: _batch_run(A, LYNX6_MOTORS, thesis.DESIRED_DEG, np.zeros(5), 0.2, 1e-3,
+                          record=r)[0] for r in ("all", "fired", "none")}
+    for r in ("fired", "none"):
+        np.testing.assert_array_equal(runs[r].theta, runs["all"].theta)
+        np.testing.assert_array_equal(runs[r].u, runs["all"].u)
+    assert set(runs["all"].extra) == {"E", "dE", "U", "fired"}
+    assert set(runs["fired"].extra) == {"fired"} and not runs["none"].extra
+    np.testing.assert_array_equal(runs["fired"].extra["fired"], runs["all"].extra["fired"])
+
+
+def test_compare_tables_perturbed_costs_in_one_run_are_each_tables_own():
+    # compare_tables simulates every table's perturbed arms in one run; with >= 25 columns
+    # per table the engine advances each column by itself, so each table's costs are
+    # those of rule_cost on its own, to the bit
+    from lynxlab.robustness import perturbed_motors
+    wm = lr.wang_mendel_variant(lr.FIXES)
+    tables = {"C.2": thesis.TABLE_C_2, "WM fixed": wm.table}
+    c = compare_tables(tables, scalings={"WM fixed": wm.scaling}, n_sets=5, t_end=0.2,
+                       t_horizon=0.2)
+    sets = perturbed_motors(LYNX6_MOTORS, spread=0.2, n_samples=5, seed=0)
+    for name, t in tables.items():
+        ks = wm.scaling if name == "WM fixed" else None
+        alone = rule_cost(t, motors=[m for s in sets for m in s],
+                          target_deg=np.tile(thesis.DESIRED_DEG, 5),
+                          start_deg=np.tile(thesis.HOME_DEG, 5), t_horizon=0.2,
+                          scaling=None if ks is None else tuple(np.tile(k, 5) for k in ks))
+        per_set = (alone.itae + 0.05 * alone.overshoot).reshape(5, 5).sum(-1)
+        np.testing.assert_array_equal(c.perturbed_cost[name], per_set)
+        np.testing.assert_array_equal(c.perturbed_overshoot[name],
+                                      100 * alone.overshoot.reshape(5, 5))
+
+
 def test_rule_cost_is_the_stated_itae_plus_overshoot():
     res = run_ijc(thesis_flc(), t_end=0.3)
     step = np.deg2rad(thesis.DESIRED_DEG)
@@ -222,6 +310,10 @@ def test_joint_breakdown_sums_to_the_cost_and_counts_no_fire_samples():
     _, fired = TableFLC(wm.table).fuzzy_output(np.degrees(res.e), 0.1 * np.degrees(
         np.vstack([np.zeros((1, 5)), np.diff(res.e, axis=0) / res.dt])))
     np.testing.assert_allclose(b.no_fire, 1 - fired.mean(0), atol=2e-3)
+    # and it is the count of a run with the FLC's full telemetry (the cost's run is used)
+    from lynxlab.fuzzy.rule_search import _batch_run
+    full, _ = _batch_run(wm.table, LYNX6_MOTORS, thesis.DESIRED_DEG, np.zeros(5), 0.8, 1e-3)
+    np.testing.assert_array_equal(b.no_fire, 1.0 - np.nanmean(full.extra["fired"], axis=0))
     # Table C.2 has a rule almost everywhere the move goes
     assert lr.joint_breakdown(thesis.TABLE_C_2).no_fire.max() < b.no_fire.max()
 

@@ -114,9 +114,17 @@ class TableFLC(FuzzyController):
         self._ready = False  # FuzzyController.__init__ resets for one column
         super().__init__(system, k_e=k_e, k_de=k_de, k_u=k_u, fast=True, u_limit=u_limit)
         self._ready = True
-        self._peaks = [np.array(pl.b) for pl in self._engine.ins]
-        self._lims = [(v.lo, v.hi) for v in system.inputs]
-        self._terms = np.arange(len(TERMS7))
+        # per input: peaks, interval widths (b - a of each interval, as the cell path
+        # computes them), last interval index, universe
+        self._inputs = []
+        for pl, v in zip(self._engine.ins, system.inputs, strict=True):
+            p = np.array(pl.b)
+            self._inputs.append((p, p[1:] - p[:-1], p.size - 2, v.lo, v.hi))
+        # consequent of each cell, an empty cell pointing at a spare eighth slot (see
+        # fuzzy_output), flat: cell [i, j] of table c at 49 c + 7 i + j
+        m = len(TERMS7)
+        self._slot = np.where(self.tables >= 0, self.tables, m).ravel()
+        self._slot.flags.writeable = False
 
     def reset(self, n: int) -> None:
         """Clear the state for ``n`` columns (one table each, or one table for all).
@@ -134,53 +142,100 @@ class TableFLC(FuzzyController):
     def fuzzy_output(self, E, DE):
         """Crisp ``U`` and "some rule fired" per column (exact closed-form centroid).
 
+        At most four cells fire per column (triangular partitions): cell ``[i, j]`` with
+        ``i`` the error's interval and ``j`` the rate's, and its three neighbours
+        ``[i, j + 1]``, ``[i + 1, j]``, ``[i + 1, j + 1]``, with strengths the min of the
+        two memberships (min AND). Each consequent term's strength is the max over the
+        cells that name it (max aggregation), gathered by index; an empty cell fires
+        nothing.
+
         Parameters
         ----------
         E, DE : array_like
             Scaled error and error rate, one per column (or broadcastable); clipped
             to their universes. Column ``k`` uses table ``k`` (or the only table).
         """
-        E, DE = np.broadcast_arrays(np.asarray(E, float), np.asarray(DE, float))
+        E, DE = np.asarray(E, float), np.asarray(DE, float)
+        if E.shape != DE.shape:
+            E, DE = np.broadcast_arrays(E, DE)
         if np.isnan(E).any() or np.isnan(DE).any():
             raise ValueError("inputs 'e' and 'de' must not contain NaN")
+        shape, n = E.shape, E.size
         mus, ks = [], []
-        for x, p, (lo, hi) in zip((E, DE), self._peaks, self._lims, strict=True):
-            x = np.clip(x, lo, hi)
-            k = np.clip(np.searchsorted(p, x, side="right") - 1, 0, p.size - 2)
-            a, b = p[k], p[k + 1]
+        for x, (p, width, kmax, lo, hi) in zip((E.ravel(), DE.ravel()), self._inputs,
+                                               strict=True):
+            x = x.clip(lo, hi)
+            k = np.searchsorted(p, x, side="right") - 1
+            np.minimum(np.maximum(k, 0, out=k), kmax, out=k)
+            a, b, h = p[k], p[k + 1], width[k]
             # the same expressions as FastMamdani's cell path (falling, rising edge)
-            mus.append(np.clip(np.stack(((b - x) / (b - a), (x - a) / (b - a))), 0.0, 1.0))
+            mus.append((((b - x) / h).clip(0.0, 1.0), ((x - a) / h).clip(0.0, 1.0)))
             ks.append(k)
         (ea, eb), (da, db) = mus
-        i, j = ks
-        col = np.arange(E.size).reshape(E.shape) if self.tables.shape[0] > 1 else 0
-        T = self.tables
-        w = np.stack((np.minimum(ea, da), np.minimum(ea, db), np.minimum(eb, da),
-                      np.minimum(eb, db)), axis=-1)
-        t = np.stack((T[col, i, j], T[col, i, j + 1], T[col, i + 1, j], T[col, i + 1, j + 1]),
-                     axis=-1)
-        s = (w[..., None] * (t[..., None] == self._terms)).max(axis=-2)
+        m = len(TERMS7)
+        cell = m * ks[0] + ks[1]
+        if self.tables.shape[0] > 1:
+            cell += m * m * np.arange(n)
+        # strengths in (n, 8) slots: a column's seven terms and a spare one that the
+        # empty cells write to (it is dropped)
+        col = (m + 1) * np.arange(n)
+        S = np.zeros((m + 1) * n)
+        fired = np.zeros(n, bool)
+        for w, off in ((np.minimum(ea, da), 0), (np.minimum(ea, db), 1),
+                       (np.minimum(eb, da), m), (np.minimum(eb, db), m + 1)):
+            term = self._slot[cell + off]
+            slot = term + col
+            S[slot] = np.maximum(S[slot], w)
+            fired |= (w > 0.0) & (term < m)  # a filled cell with a non-zero strength
+        s = S.reshape(*shape, m + 1)[..., :m].copy()
         # the exact centroid of FastMamdani for this output partition (one implementation)
         U = self._engine._centroid(0, s)
-        return U, s.max(-1) > 0
+        return U, fired.reshape(shape)
 
 
 def _tile_motors(motors, P):
     return list(motors) * P
 
 
-def _batch_run(tables, motors, target_deg, start_deg, t_end, dt, scaling=None):
+class _FiredOnlyFLC(TableFLC):
+    """:class:`TableFLC` whose runs record only ``fired`` (the engine's ``telemetry_rows``):
+    a cost needs no telemetry, a no-fire count needs one row, not four."""
+
+    _FIRED = ("fired",)
+
+    def telemetry_rows(self):
+        """``(("fired",), (1, n) array)`` of the last step (1.0 where a rule fired)."""
+        return self._FIRED, self._tele["fired"][None]
+
+
+class _QuietFLC(TableFLC):
+    """:class:`TableFLC` without telemetry (the engine records none)."""
+
+    telemetry = None
+
+
+def _batch_run(tables, motors, target_deg, start_deg, t_end, dt, scaling=None,
+               record="all"):
     """One simulation of every table on every motor: columns ``(table, joint)``.
 
     ``scaling``: None (the default factors) or ``(k_e, k_de, k_u)``, each a float or
-    one value per motor, the same for every table.
+    one value per motor, the same for every table; or a list with one such entry per
+    table. ``record``: the telemetry kept in ``res.extra`` -- ``"all"`` (the FLC's E, dE,
+    U, fired), ``"fired"`` or ``"none"``; the run itself is the same.
     """
     A = _tables(tables, len(TERMS7))
     P, nj = A.shape[0], len(motors)
     target = np.deg2rad(np.asarray(target_deg, float))
     start = np.deg2rad(np.asarray(start_deg, float))
-    ks = _scaling(scaling, nj)
-    c = TableFLC(np.repeat(A, nj, axis=0), *(np.tile(k, P) for k in ks))
+    if isinstance(scaling, list):  # one scaling per table
+        if len(scaling) != P:
+            raise ValueError(f"scaling: {len(scaling)} entries for {P} tables")
+        ks = tuple(np.concatenate(k) for k in zip(*(_scaling(sc, nj) for sc in scaling),
+                                                  strict=True))
+    else:
+        ks = tuple(np.tile(k, P) for k in _scaling(scaling, nj))
+    flc = {"all": TableFLC, "fired": _FiredOnlyFLC, "none": _QuietFLC}[record]
+    c = flc(np.repeat(A, nj, axis=0), *ks)
     res = simulate(_tile_motors(motors, P), c, np.tile(target, P), t_end=t_end, dt=dt,
                    theta0=np.tile(start, P) if np.any(start) else None)
     return res, P
@@ -256,6 +311,18 @@ def rule_cost(tables, *, motors=LYNX6_MOTORS, target_deg=thesis.DESIRED_DEG,
         The FLC's scaling factors, each a float or one per motor (default the
         course's :data:`~lynxlab.fuzzy.flc.DEFAULT_K_E`, ``DEFAULT_K_DE``, ``DEFAULT_K_U``).
     """
+    return _rule_cost(tables, motors=motors, target_deg=target_deg, start_deg=start_deg,
+                      t_horizon=t_horizon, dt=dt, w_os=w_os, scaling=scaling)[0]
+
+
+def _rule_cost(tables, *, motors, target_deg, start_deg, t_horizon, dt, w_os, scaling,
+               fired=False):
+    """:func:`rule_cost`, and with ``fired=True`` also the runs' ``fired`` record.
+
+    ``scaling`` may also be a list, one scaling per table (:func:`_batch_run`). Returns
+    ``(RuleCost, F)``: ``F`` None, or a ``(T, P, n_joints)`` float array, 1.0 where a rule
+    fired, taken from the very runs that gave the cost (NaN for a table that ran away).
+    """
     motors = tuple(motor_sequence(motors, "motors"))
     target = _angles("target_deg", target_deg, len(motors))
     start = _angles("start_deg", np.zeros(len(motors)) if start_deg is None else start_deg,
@@ -271,10 +338,13 @@ def rule_cost(tables, *, motors=LYNX6_MOTORS, target_deg=thesis.DESIRED_DEG,
     itae = np.zeros((A.shape[0], nj))
     os_ = np.zeros((A.shape[0], nj))
     bad = np.zeros(A.shape[0], bool)
+    F = None
     todo = [np.arange(A.shape[0])]
     while todo:
         idx = todo.pop()
-        res, P = _batch_run(A[idx], motors, target, start, t_horizon, dt, scaling)
+        sc = [scaling[i] for i in idx] if isinstance(scaling, list) else scaling
+        res, P = _batch_run(A[idx], motors, target, start, t_horizon, dt, sc,
+                            record="fired" if fired else "none")
         if not res.completed:
             # the engine stops the whole run when one column runs away: split the batch
             # and give a runaway table the cost DIVERGED_COST
@@ -287,9 +357,13 @@ def rule_cost(tables, *, motors=LYNX6_MOTORS, target_deg=thesis.DESIRED_DEG,
         itae[idx] = (res.t[:, None, None] * e).sum(0) * res.dt / np.abs(step)
         y = (res.theta.reshape(-1, P, nj) - np.deg2rad(start)) / step
         os_[idx] = np.maximum(y.max(0) - 1.0, 0.0)
+        if fired:
+            if F is None:
+                F = np.full((res.t.size, A.shape[0], nj), np.nan)
+            F[:, idx] = res.extra["fired"].reshape(-1, P, nj)
     total = np.where(bad, DIVERGED_COST, (itae + w_os * os_).sum(-1))
     itae[bad] = os_[bad] = np.nan
-    return RuleCost(readonly(total), readonly(itae), readonly(os_), w_os, readonly(bad))
+    return RuleCost(readonly(total), readonly(itae), readonly(os_), w_os, readonly(bad)), F
 
 
 def odd_groups(table) -> tuple:

@@ -42,6 +42,7 @@ from ..fuzzy.rule_search import (
     HELD_OUT_DEG,
     _angles,
     _batch_run,
+    _rule_cost,
     _scaling,
     _tables,
     optimise_rules,
@@ -230,21 +231,16 @@ def joint_breakdown(table, *, scaling=None, t_horizon: float = 0.8,
 
 def _breakdowns(A, scaling, t_horizon, dt, w_os) -> list:
     """:func:`joint_breakdown` of each table of ``A`` (P, 7, 7), all with one ``scaling``,
-    in two simulations: a list of JointBreakdown, None where a joint ran away."""
-    c = rule_cost(A, t_horizon=t_horizon, dt=dt, w_os=w_os, scaling=scaling)
-    ok = np.flatnonzero(~np.asarray(c.diverged, bool))
+    from one simulation: a list of JointBreakdown, None where a joint ran away."""
+    c, fired = _rule_cost(A, motors=LYNX6_MOTORS, target_deg=thesis.DESIRED_DEG,
+                          start_deg=None, t_horizon=t_horizon, dt=dt, w_os=w_os,
+                          scaling=scaling, fired=True)
     out = [None] * A.shape[0]
-    if ok.size == 0:
-        return out
-    # the no-fire coverage, from one run of the tables that did not run away
-    res, _ = _batch_run(A[ok], LYNX6_MOTORS, thesis.DESIRED_DEG, np.zeros(len(LYNX6_MOTORS)),
-                        t_horizon, dt, scaling)
-    nj = len(LYNX6_MOTORS)
-    fired = res.extra["fired"]
-    for n, k in enumerate(ok):
+    for k in np.flatnonzero(~np.asarray(c.diverged, bool)):
         J = c.itae[k] + w_os * c.overshoot[k]
+        # the no-fire coverage, from the run that gave the cost
         out[k] = JointBreakdown(readonly(J), float(c.total[k]),
-                                readonly(1.0 - np.nanmean(fired[:, n * nj:(n + 1) * nj], axis=0)),
+                                readonly(1.0 - np.nanmean(fired[:, k], axis=0)),
                                 readonly(c.overshoot[k]))
     return out
 
@@ -615,27 +611,28 @@ def compare_tables(tables, *, scalings=None, held_out_deg=HELD_OUT_DEG, spread: 
     n_sets = positive_int("n_sets", n_sets, maximum=1000)
     sets = perturbed_motors(motors, spread=spread, n_samples=n_sets, seed=seed)
     out = {k: {} for k in ("tab", "c6", "ho", "cost", "pc", "po", "run")}
-    for name, t in zip(names, tables.values(), strict=True):
-        A = _tables(t, len(TERMS7))
-        sc = scalings.get(name)
-        ks = _scaling(sc, nj)
+    As = [_tables(t, len(TERMS7))[:1] for t in tables.values()]  # one table per name
+    ks_all = [_scaling(scalings.get(name), nj) for name in names]
+    kw = dict(t_horizon=t_horizon, dt=dt, w_os=w_os)
+    # the perturbed arms of every table in one run (columns (table, set, joint): each is
+    # a column of its own, so each table's costs are the ones of a run of its own)
+    cp, _ = _rule_cost(np.concatenate(As), motors=[m for s in sets for m in s],
+                       target_deg=np.tile(thesis.DESIRED_DEG, n_sets),
+                       start_deg=np.tile(home, n_sets),
+                       scaling=[tuple(np.tile(k, n_sets) for k in ks) for ks in ks_all], **kw)
+    for p, (name, A, ks) in enumerate(zip(names, As, ks_all, strict=True)):
         # both moves in one run: columns (move, joint)
         res, _ = _batch_run(A, motors * 2, np.concatenate([thesis.DESIRED_DEG, held]),
                             np.tile(home, 2), t_end, dt, tuple(np.tile(k, 2) for k in ks))
-        kw = dict(t_horizon=t_horizon, dt=dt, w_os=w_os)
         c6 = rule_cost(A, scaling=ks, **kw).total[0]
         ch = rule_cost(A, target_deg=held, scaling=ks, **kw).total[0]
-        cp = rule_cost(A, motors=[m for s in sets for m in s],
-                       target_deg=np.tile(thesis.DESIRED_DEG, n_sets),
-                       start_deg=np.tile(home, n_sets),
-                       scaling=tuple(np.tile(k, n_sets) for k in ks), **kw)
-        per_set = (cp.itae + w_os * cp.overshoot).reshape(n_sets, nj).sum(-1)
+        per_set = (cp.itae[p] + w_os * cp.overshoot[p]).reshape(n_sets, nj).sum(-1)
         out["tab"][name] = table_from_array(A[0])
         out["c6"][name] = readonly(_figures(res, nj))
         out["ho"][name] = readonly(_figures(result_columns(res, slice(nj, 2 * nj)), nj))
         out["cost"][name] = (float(c6), float(ch))
-        out["pc"][name] = readonly(np.where(cp.diverged[0], DIVERGED_COST, per_set))
-        out["po"][name] = readonly(100.0 * cp.overshoot.reshape(n_sets, nj))
+        out["pc"][name] = readonly(np.where(cp.diverged[p], DIVERGED_COST, per_set))
+        out["po"][name] = readonly(100.0 * cp.overshoot[p].reshape(n_sets, nj))
         out["run"][name] = result_columns(res, slice(0, nj))
     return TableComparison(
         names, *(frozen_mapping(out[k]) for k in ("tab", "c6", "ho", "cost", "pc", "po", "run")),
