@@ -13,6 +13,11 @@ import numpy as np
 
 __all__ = ["put"]
 
+#: The MIME prefix under which myst-nb reads a glued value (``myst_nb.ext.glue.GLUE_PREFIX``,
+#: papermill's record format). :func:`put` writes that output itself: importing myst-nb in
+#: a kernel costs ~2 s of CPU per notebook (nbformat -> jsonschema builds its URI grammars).
+GLUE_PREFIX = "application/papermill.record/"
+
 
 def put(name: str, value) -> None:
     """Glue ``value`` under ``name`` for the page's prose, without displaying it.
@@ -24,7 +29,8 @@ def put(name: str, value) -> None:
     value : str, number or numpy scalar
         A string is glued as it is; anything else as the plain Python number it holds.
     """
-    from myst_nb import glue  # only in a notebook
+    from IPython.core.formatters import format_display_data  # only in a notebook
+    from IPython.display import display
 
     if not isinstance(name, str) or not name:
         raise TypeError(f"name must be a non-empty string, got {name!r}")
@@ -33,4 +39,7 @@ def put(name: str, value) -> None:
         if arr.ndim != 0 or arr.dtype.kind not in "biuf":
             raise TypeError(f"value must be a string or one real number, got {value!r}")
         value = arr.item()
-    glue(name, value, display=False)
+    # what myst_nb.glue(name, value, display=False) displays, without importing myst-nb
+    bundle, metadata = format_display_data(value)
+    metadata["scrapbook"] = {"name": name, "mime_prefix": GLUE_PREFIX}
+    display({GLUE_PREFIX + k: v for k, v in bundle.items()}, raw=True, metadata=metadata)
