@@ -10,6 +10,7 @@ from lynxlab.fuzzy import thesis_flc
 from lynxlab.fuzzy.flc import TERMS7, thesis_flc_system
 from lynxlab.fuzzy.inference_study import REFERENCE, StudyFLC
 from lynxlab.fuzzy.rule_search import (
+    HELD_OUT_DEG,
     TableFLC,
     odd_groups,
     optimise_rules,
@@ -188,6 +189,11 @@ def test_compare_tables_perturbed_costs_in_one_run_are_each_tables_own():
         np.testing.assert_array_equal(c.perturbed_cost[name], per_set)
         np.testing.assert_array_equal(c.perturbed_overshoot[name],
                                       100 * alone.overshoot.reshape(5, 5))
+        # the two moves' costs come from one run of all tables (10 columns, not 5: the
+        # engine's dense product sums in another order, so equal to rounding)
+        for k, target in enumerate((thesis.DESIRED_DEG, HELD_OUT_DEG)):
+            own = rule_cost(t, target_deg=target, t_horizon=0.2, scaling=ks).total[0]
+            assert c.cost[name][k] == pytest.approx(own, rel=1e-9, abs=0)
 
 
 def test_rule_cost_is_the_stated_itae_plus_overshoot():

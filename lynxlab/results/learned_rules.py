@@ -612,28 +612,31 @@ def compare_tables(tables, *, scalings=None, held_out_deg=HELD_OUT_DEG, spread: 
     sets = perturbed_motors(motors, spread=spread, n_samples=n_sets, seed=seed)
     out = {k: {} for k in ("tab", "c6", "ho", "cost", "pc", "po", "run")}
     As = [_tables(t, len(TERMS7))[:1] for t in tables.values()]  # one table per name
+    A = np.concatenate(As)
     ks_all = [_scaling(scalings.get(name), nj) for name in names]
     kw = dict(t_horizon=t_horizon, dt=dt, w_os=w_os)
-    # the perturbed arms of every table in one run (columns (table, set, joint): each is
-    # a column of its own, so each table's costs are the ones of a run of its own)
-    cp, _ = _rule_cost(np.concatenate(As), motors=[m for s in sets for m in s],
+    # each table's two moves in one run of its own (columns (move, joint)); a batch of
+    # tables would change the engine's summation order, and with it the noise digits of
+    # the printed SSE figures (1e-12 deg: zero to rounding)
+    runs = [_batch_run(a, motors * 2, np.concatenate([thesis.DESIRED_DEG, held]),
+                       np.tile(home, 2), t_end, dt, tuple(np.tile(k, 2) for k in ks))[0]
+            for a, ks in zip(As, ks_all, strict=True)]
+    # the costs of every table in one run per test: the two moves, the perturbed arms
+    c6, ch = (_rule_cost(A, motors=motors, target_deg=target, start_deg=None, scaling=ks_all,
+                         **kw)[0].total for target in (thesis.DESIRED_DEG, held))
+    cp, _ = _rule_cost(A, motors=[m for s in sets for m in s],
                        target_deg=np.tile(thesis.DESIRED_DEG, n_sets),
                        start_deg=np.tile(home, n_sets),
                        scaling=[tuple(np.tile(k, n_sets) for k in ks) for ks in ks_all], **kw)
-    for p, (name, A, ks) in enumerate(zip(names, As, ks_all, strict=True)):
-        # both moves in one run: columns (move, joint)
-        res, _ = _batch_run(A, motors * 2, np.concatenate([thesis.DESIRED_DEG, held]),
-                            np.tile(home, 2), t_end, dt, tuple(np.tile(k, 2) for k in ks))
-        c6 = rule_cost(A, scaling=ks, **kw).total[0]
-        ch = rule_cost(A, target_deg=held, scaling=ks, **kw).total[0]
+    for p, (name, run) in enumerate(zip(names, runs, strict=True)):
         per_set = (cp.itae[p] + w_os * cp.overshoot[p]).reshape(n_sets, nj).sum(-1)
-        out["tab"][name] = table_from_array(A[0])
-        out["c6"][name] = readonly(_figures(res, nj))
-        out["ho"][name] = readonly(_figures(result_columns(res, slice(nj, 2 * nj)), nj))
-        out["cost"][name] = (float(c6), float(ch))
+        out["tab"][name] = table_from_array(A[p])
+        out["c6"][name] = readonly(_figures(run, nj))
+        out["ho"][name] = readonly(_figures(result_columns(run, slice(nj, 2 * nj)), nj))
+        out["cost"][name] = (float(c6[p]), float(ch[p]))
         out["pc"][name] = readonly(np.where(cp.diverged[p], DIVERGED_COST, per_set))
         out["po"][name] = readonly(100.0 * cp.overshoot[p].reshape(n_sets, nj))
-        out["run"][name] = result_columns(res, slice(0, nj))
+        out["run"][name] = result_columns(run, slice(0, nj))
     return TableComparison(
         names, *(frozen_mapping(out[k]) for k in ("tab", "c6", "ho", "cost", "pc", "po", "run")),
         frozen_mapping({"held_out_deg": tuple(held), "spread": spread, "n_sets": n_sets,
