@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 from lynxlab.kinematics import LYNX6, DHLink, DHRobot
 from lynxlab.symbolic import dh as sdh
+from lynxlab.symbolic.dh import a2, a3
 
 angle = st.floats(-math.pi, math.pi, allow_nan=False)
 
@@ -80,6 +81,40 @@ def test_A1inv_H_is_A2_to_A5():
     for _ in range(10):
         v = np.concatenate([rng.uniform(-3, 3, 5), rng.uniform(0.1, 1, 5)])
         assert np.abs(np.array(f(*v), dtype=float)).max() < 1e-13
+
+
+# The Lynx6 matrices are built with the exact shortcut _collapse instead of trigsimp (about
+# 50 times faster); the book prints them, so they must be the very expressions (==, not
+# merely equal in value) that the general trigsimp route gives.
+def test_lynx6_matrices_are_the_trigsimp_route_exactly():
+    As = sdh.link_matrices()
+    assert sdh.lynx6_H() == tuple(sp.ImmutableMatrix(H) for H in sdh.forward_chain(As))
+    assert sdh.lynx6_inverses() == tuple(sp.ImmutableMatrix(sdh.inverse_transform(A))
+                                         for A in As)
+    slow = sdh.simplify_matrix(sdh.lynx6_inverses()[0] * sdh.lynx6_H()[-1])
+    assert sdh.lynx6_A1inv_H() == sp.ImmutableMatrix(slow)
+
+
+def test_collapse_catches_what_trigsimp_does():
+    # the three identities it relies on, each a case where a weaker shortcut would differ
+    q1, q2, q3 = sdh.q[:3]
+    c, s = sp.cos, sp.sin
+    for e in (c(q2) * c(q3) - s(q2) * s(q3),              # sum of angles
+              -s(q1) * c(q3) - s(q3) * c(q1) * c(q2),     # no -1 pulled out of the sum
+              a2 * s(q1) ** 2 + a2 * c(q1) ** 2,          # Pythagoras
+              c(q1) * (a2 * c(q2) + a3 * c(q2 + q3))):    # common factor kept
+        assert sdh._collapse(sp.expand(e)) == sp.trigsimp(sp.expand(e)), e
+
+
+def test_memoised_trigsimp_is_trigsimp_on_the_book_expressions():
+    # what compare_printed and check_printed_equation display: H_5's entries and both
+    # sides of every printed scalar equation
+    exprs = [sdh.lynx6_H()[-1][0, 1], sdh.lynx6_H()[-1][1, 0]]  # two of A.10's differing
+    for lhs, rhs in sdh.PRINTED_EQUATIONS.values():
+        exprs += [sdh.parse_shorthand(lhs), sdh.parse_shorthand(rhs)]
+    for e in exprs:
+        assert sdh._trigsimp(e) == sp.trigsimp(e), e
+    assert sdh._trigsimp(exprs[0]) is sdh._trigsimp(exprs[0])  # memoised, immutable
 
 
 # The comparisons with the print: each verdict of compare_printed is checked against an

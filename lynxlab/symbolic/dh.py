@@ -36,6 +36,7 @@ q = sp.symbols("q1:6", real=True)
 #: The non-zero lengths of Table 6.2.
 d1, a2, a3, a4, d5 = sp.symbols("d1 a2 a3 a4 d5", positive=True)
 LENGTHS = (d1, a2, a3, a4, d5)
+_PYTHAGORAS = {sp.sin(x) ** 2: 1 - sp.cos(x) ** 2 for x in q}
 
 
 def dh_matrix(theta, d, a, alpha) -> sp.Matrix:
@@ -126,6 +127,33 @@ def simplify_matrix(M) -> sp.Matrix:
     return M.applyfunc(lambda e: sp.trigsimp(sp.expand(e)))
 
 
+def _collapse(e):
+    """Exact, cheap simplification of a DH product entry: Pythagoras, then sums of angles.
+
+    ``sin(q)**2 -> 1 - cos(q)**2`` and expansion cancel ``sin**2 + cos**2``; fu's ``TR10i``
+    folds ``c2 c3 - s2 s3`` into ``cos(q2 + q3)``; ``factor_terms`` (leaving signs alone)
+    pulls out the common factors such as ``cos(q1)``. Every step is an identity. On the Lynx6
+    products this gives exactly (``==``) what :func:`simplify_matrix`'s ``trigsimp`` gives,
+    about 50 times faster (``tests/test_symbolic_dh.py`` compares the two); it is not a
+    general replacement for ``trigsimp``.
+    """
+    from sympy.simplify.fu import TR10i
+
+    e = sp.expand(sp.expand(e).subs(_PYTHAGORAS))
+    return sp.factor_terms(TR10i(e), sign=False)
+
+
+@cache
+def _trigsimp(e):
+    """``trigsimp(e)``, reached faster through :func:`_collapse` first, memoised per expression.
+
+    ``trigsimp`` of the collapsed form is shorter work and gives the same result on the
+    book's expressions (tests/test_symbolic_dh.py checks every one); sympy expressions are
+    immutable, so sharing a memoised result is safe.
+    """
+    return sp.trigsimp(_collapse(e))
+
+
 def forward_chain(As, simplify: bool = True) -> list:
     """``[H_1, ..., H_n]`` with ``H_i = A_1 ... A_i`` (Eq. 2.8), optionally simplified.
 
@@ -159,11 +187,16 @@ def inverse_transform(A) -> sp.Matrix:
     -------
     sympy.Matrix, shape (4, 4)
     """
+    return simplify_matrix(_rigid_inverse(A))
+
+
+def _rigid_inverse(A) -> sp.Matrix:
+    """``[[R^T, -R^T p], [0, 1]]`` of a 4x4 ``A``, not simplified."""
     R, p = A[:3, :3], A[:3, 3]
     out = sp.eye(4)
     out[:3, :3] = R.T
     out[:3, 3] = -R.T * p
-    return simplify_matrix(out)
+    return out
 
 
 @cache
@@ -174,7 +207,11 @@ def lynx6_H() -> tuple:
     -------
     tuple of sympy.ImmutableMatrix
     """
-    return tuple(sp.ImmutableMatrix(H) for H in forward_chain(link_matrices()))
+    out, H = [], sp.eye(4)
+    for A in link_matrices():  # forward_chain, with the exact shortcut _collapse for trigsimp
+        H = (H * A).applyfunc(_collapse)
+        out.append(sp.ImmutableMatrix(H))
+    return tuple(out)
 
 
 @cache
@@ -185,7 +222,8 @@ def lynx6_inverses() -> tuple:
     -------
     tuple of sympy.ImmutableMatrix
     """
-    return tuple(sp.ImmutableMatrix(inverse_transform(A)) for A in link_matrices())
+    return tuple(sp.ImmutableMatrix(_rigid_inverse(A).applyfunc(_collapse))
+                 for A in link_matrices())
 
 
 @cache
@@ -196,7 +234,7 @@ def lynx6_A1inv_H() -> sp.Matrix:
     -------
     sympy.ImmutableMatrix
     """
-    return sp.ImmutableMatrix(simplify_matrix(lynx6_inverses()[0] * lynx6_H()[-1]))
+    return sp.ImmutableMatrix((lynx6_inverses()[0] * lynx6_H()[-1]).applyfunc(_collapse))
 
 
 # -- the thesis's shorthand: c1 = cos q1, s234 = sin(q2 + q3 + q4), ... ---------------------------
@@ -474,7 +512,7 @@ def check_printed_equation(key: str, simplify: bool = True):
     lhs, rhs = (parse_shorthand(t) for t in PRINTED_EQUATIONS[key])
     holds = _vanishes(lhs - rhs)
     if simplify:
-        lhs, rhs = sp.trigsimp(lhs), sp.trigsimp(rhs)
+        lhs, rhs = _trigsimp(lhs), _trigsimp(rhs)
     return holds, shorthand(lhs), shorthand(rhs)
 
 
@@ -532,5 +570,5 @@ def compare_printed(key: str, derived: sp.Matrix) -> list:
         for j in range(P.cols):
             if not _vanishes(P[i, j] - derived[i, j]):
                 out.append(Discrepancy(i + 1, j + 1, shorthand(P[i, j]),
-                                       shorthand(sp.trigsimp(derived[i, j]))))
+                                       shorthand(_trigsimp(derived[i, j]))))
     return out
