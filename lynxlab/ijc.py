@@ -194,6 +194,57 @@ def run_ijc(controller, motors=LYNX6_MOTORS, target_deg=thesis.DESIRED_DEG, t_en
                     theta0=home if np.any(home) else None)
 
 
+def _linear_feedforward_run(controller, motors, loads, feedforward, *,
+                            target_deg=thesis.DESIRED_DEG, t_end=3.0, dt=1e-3, u_limit=None):
+    """:func:`run_ijc` of a plain PID with a :class:`~lynxlab.feedforward.LoadFeedforward`,
+    in closed form; None when the loop is not that one (or not stable).
+
+    Without a voltage limit, PID + motor + ``LoadFeedforward`` (gain 1, no derivative
+    filter, designed from the plant's own motors) is the linear recurrence of
+    :class:`lynxlab.engine.linear_pid.LinearPIDLoop` (``feedforward=True``): the same
+    numbers as the engine's sample-by-sample run to rounding (tests/test_ijc.py), as the
+    engine does itself for a PID without feedforward, with a few batched products per load
+    segment instead of a controller and a feedforward call per sample (the 10 us sampling
+    of the feedforward page is 200 000 of them). ``extra["u_ff"]`` is the feedforward's
+    own arithmetic on the load samples, vectorised (bit for bit its ``step``), and the
+    feedforward is left in its state after the last sample; the controller (a fresh one
+    from ``make_controller``, never seen by the caller) is left reset.
+    """
+    from .engine.linear_pid import LinearPIDLoop
+    from .feedforward import LoadFeedforward
+
+    if (type(controller) is not PID or type(feedforward) is not LoadFeedforward
+            or controller.u_limit is not None or u_limit is not None
+            or feedforward.gain != 1.0 or feedforward.Tf != 0.0):
+        return None
+    motors = tuple(motor_sequence(motors, "motors"))
+    n = len(motors)
+    ff_motors = feedforward.motors * n if len(feedforward.motors) == 1 else feedforward.motors
+    target = real_array("target_deg", target_deg)
+    if tuple(ff_motors) != motors or target.shape != (n,):
+        return None  # another loop, or run_ijc raises the error
+    controller.reset(n)
+    feedforward.reset(n)
+    dt = real_scalar("dt", dt, positive=True, unit="s")
+    loop = LinearPIDLoop(list(motors), controller._Kp, controller._Ki, controller._Kd,
+                         Tf=controller.Tf, dt=dt, feedforward=True)
+    if not loop.is_stable():
+        return None
+    home = np.deg2rad(np.asarray(thesis.HOME_DEG[:n], dtype=float))
+    res = loop.simulate(np.deg2rad(target), t_end=t_end, loads=loads,
+                        theta0=home if np.any(home) else None)
+    if not res.completed:
+        return None
+    # LoadFeedforward.step with Tf = 0: f = (0 f + (d - d_prev)) / (0 + dt) = (d - d_prev)/dt
+    D = res.d
+    f = np.diff(D, axis=0, prepend=np.zeros((1, n))) / dt
+    u_ff = feedforward._cR * D + feedforward._cL * f
+    feedforward._d_prev, feedforward._f = D[-1].copy(), f[-1].copy()
+    return RunResult(t=res.t, r=res.r, theta=res.theta, omega=res.omega, i_a=res.i_a,
+                     u=res.u, e=res.e, extra={"u_ff": u_ff}, stable=res.stable,
+                     reason=res.reason, d=D, dt=dt)
+
+
 def ijc_metrics(result) -> list:
     """:func:`lynxlab.metrics.step_metrics` for each joint of a :func:`run_ijc` result.
 
@@ -297,7 +348,10 @@ def load_deviation_deg(make_controller, loads, *, motors=LYNX6_MOTORS, feedforwa
     if unloaded is not None and not isinstance(unloaded, RunResult):
         raise TypeError(f"unloaded must be a RunResult (a LoadDeviation's .unloaded), "
                         f"got {type(unloaded).__name__}")
-    loaded = run_ijc(make_controller(), motors, loads=loads, feedforward=feedforward, **kwargs)
+    controller = make_controller()
+    loaded = _linear_feedforward_run(controller, motors, loads, feedforward, **kwargs)
+    if loaded is None:
+        loaded = run_ijc(controller, motors, loads=loads, feedforward=feedforward, **kwargs)
     base = run_ijc(make_controller(), motors, **kwargs) if unloaded is None else unloaded
     if base.t.shape != loaded.t.shape or not np.array_equal(base.t, loaded.t):
         raise ValueError("unloaded must be the same move on the loaded run's time grid "

@@ -116,3 +116,44 @@ def test_a_reused_unloaded_move_gives_the_same_deviation_and_must_match_the_grid
         load_deviation_deg(make, loads, unloaded=plain.unloaded, **dict(kw, t_end=0.2))
     with pytest.raises(TypeError, match="unloaded must be a RunResult"):
         load_deviation_deg(make, loads, unloaded=plain.unloaded.theta, **kw)
+
+
+# load_deviation_deg runs PID + LoadFeedforward in closed form (ijc._linear_feedforward_run);
+# it must be the engine's sample-by-sample run to rounding, and only that loop may take it.
+def test_closed_form_feedforward_run_is_the_engine_run():
+    from lynxlab import ijc
+    from lynxlab.feedforward import LoadFeedforward
+    from lynxlab.pid import PID
+
+    motors = LYNX6_MOTORS[:2]
+    g = course_pid_gains(motors)
+    loads = [LoadStep(0.4, -0.01, 0), LoadStep(0.7, 0.02, 1)]
+    kw = dict(target_deg=(100.0, 60.0), t_end=1.0, dt=1e-3)
+    ff_fast, ff_slow = LoadFeedforward(motors), LoadFeedforward(motors)
+    fast = ijc._linear_feedforward_run(PID(g.Kp, g.Ki, g.Kd), motors, loads, ff_fast, **kw)
+    slow = run_ijc(PID(g.Kp, g.Ki, g.Kd), motors, loads=loads, feedforward=ff_slow, **kw)
+    assert fast is not None and fast.stable == slow.stable
+    np.testing.assert_array_equal(fast.t, slow.t)
+    for name in ("theta", "omega", "i_a", "u", "d"):
+        np.testing.assert_allclose(getattr(fast, name), getattr(slow, name), rtol=0,
+                                   atol=1e-11, err_msg=name)
+    np.testing.assert_array_equal(fast.extra["u_ff"], slow.extra["u_ff"])  # bit for bit
+    np.testing.assert_array_equal(ff_fast._f, ff_slow._f)
+    np.testing.assert_array_equal(ff_fast._d_prev, ff_slow._d_prev)
+
+
+@pytest.mark.parametrize("case", ["thesis_ff", "gain", "Tf", "u_limit", "pid_limit", "motors"])
+def test_closed_form_feedforward_run_only_for_its_loop(case):
+    from lynxlab import ijc
+    from lynxlab.feedforward import LoadFeedforward, ThesisFeedforward
+    from lynxlab.pid import PID
+
+    m = (THESIS_MOTOR,)
+    g = course_pid_gains(m)
+    pid = PID(g.Kp, g.Ki, g.Kd, u_limit=12.0 if case == "pid_limit" else None)
+    ff = {"thesis_ff": ThesisFeedforward(THESIS_MOTOR, g.Kp, g.Ki, g.Kd),
+          "gain": LoadFeedforward(THESIS_MOTOR, gain=0.5),
+          "Tf": LoadFeedforward(THESIS_MOTOR, Tf=1e-3),
+          "motors": LoadFeedforward(LYNX6_MOTORS[4])}.get(case, LoadFeedforward(THESIS_MOTOR))
+    kw = dict(target_deg=(30.0,), t_end=0.5, u_limit=12.0 if case == "u_limit" else None)
+    assert ijc._linear_feedforward_run(pid, m, [LoadStep(0.2, -0.01)], ff, **kw) is None
