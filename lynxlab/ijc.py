@@ -36,6 +36,8 @@ import numpy as np
 from . import thesis
 from .checks import controller_protocol, known_keywords, readonly, real_array, real_scalar
 from .engine import RunResult, check_loads, simulate
+from .engine.linear_pid import LinearPIDLoop
+from .feedforward import LoadFeedforward
 from .motor import LYNX6_MOTORS, motor_sequence
 from .pid import PID
 from .tuning import root_locus_design
@@ -210,9 +212,6 @@ def _linear_feedforward_run(controller, motors, loads, feedforward, *,
     feedforward is left in its state after the last sample; the controller (a fresh one
     from ``make_controller``, never seen by the caller) is left reset.
     """
-    from .engine.linear_pid import LinearPIDLoop
-    from .feedforward import LoadFeedforward
-
     if (type(controller) is not PID or type(feedforward) is not LoadFeedforward
             or controller.u_limit is not None or u_limit is not None
             or feedforward.gain != 1.0 or feedforward.Tf != 0.0):
