@@ -31,3 +31,24 @@ def test_larsen_has_no_skfuzzy_form():
                       implication="prod")
     with pytest.raises(NotImplementedError, match="min"):
         to_skfuzzy(s.structure())
+
+
+def test_kept_rule_order_gives_plain_skfuzzy_bit_for_bit():
+    # SkfuzzySystem keeps one rule-order generator (speed); a plain ControlSystem with the
+    # same rules must give the same order and exactly the same outputs
+    from skfuzzy import control as ctrl
+
+    from lynxlab.fuzzy.flc import thesis_flc_system
+
+    sk = to_skfuzzy(thesis_flc_system(resolution=201).structure())
+    rules = list(sk.system.rules)
+    assert sk.system.rules is sk.system.rules  # kept
+    plain = ctrl.ControlSystem(rules)
+    assert list(plain.rules) == rules
+    sim = ctrl.ControlSystemSimulation(plain, cache=False)
+    rng = np.random.default_rng(2)
+    for e, de in zip(rng.uniform(-170, 170, 12), rng.uniform(-110, 110, 12), strict=True):
+        sim.input["e"], sim.input["de"] = e, de
+        sim.compute()
+        want = float(sim.output.get(sk.names_out[0], sk.no_fire[0]))  # no-fire as ours
+        assert sk.compute_one(e, de)[0] == want

@@ -41,6 +41,26 @@ def _universe(v, resolution):
     return np.unique(np.concatenate(pts))
 
 
+def _control_system(ctrl):
+    """``skfuzzy.control.ControlSystem`` whose ``rules`` keeps one rule-order generator.
+
+    skfuzzy 0.5 builds a new ``RuleOrderGenerator`` on every access of ``rules`` (twice per
+    ``compute()``), and each one works out the firing order again by composing networkx
+    graphs: ~50 ms a call, nearly all of ``compute()``'s time for Table C.2. The
+    generator re-derives the order itself whenever the system's graph changes
+    (``addrule``), so keeping one gives the same rules in the same order.
+    """
+    class _ControlSystem(ctrl.ControlSystem):
+        @property
+        def rules(self):
+            gen = self.__dict__.get("_rule_order")
+            if gen is None:
+                gen = self.__dict__["_rule_order"] = super().rules
+            return gen
+
+    return _ControlSystem
+
+
 class SkfuzzySystem:
     """A ``skfuzzy.control`` twin of one of our systems (see module docstring).
 
@@ -89,7 +109,7 @@ class SkfuzzySystem:
             cons = [c[name] % r.get("weight", 1.0) if r.get("weight", 1.0) != 1.0 else c[name]
                     for c, name in zip(self.outputs, r["then"], strict=True) if name is not None]
             rules.append(ctrl.Rule(ant, cons, and_func=and_func))
-        self.system = ctrl.ControlSystem(rules)
+        self.system = _control_system(ctrl)(rules)
         # cache=False: with the cache, a repeated no-fire input returns the previous
         # output (skfuzzy 0.5 keeps the stale output dict on a cache hit)
         self.sim = ctrl.ControlSystemSimulation(self.system, cache=False)
