@@ -376,3 +376,30 @@ def test_variant_prompts_show_the_students_data():
             assert "printed under this exercise" in parts["prompt"], k
             assert any(w in parts["prompt"] for w in ("unless your copy names a student",
                                                       "a student's copy has")), k
+
+
+def test_showing_an_exercise_does_not_import_python_control():
+    # python-control costs ~1 s to import; a page that only shows an exercise's data or
+    # checks an answer must not pay it (chapter3_metrics imports it where it is used)
+    import subprocess
+    import sys
+
+    code = ("import sys; from lynxlab.exercises.variants import variant; variant('ex-4-3-1');"
+            " from lynxlab.exercises import check; check('ex-2-5-2', None);"
+            " print('control' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.strip()
+    assert out == "False"
+
+
+def test_lazy_page_data_are_the_gains_and_read_only():
+    from lynxlab.exercises.chapter3 import _gains
+    from lynxlab.exercises.variants import VARIANTS, student_data
+
+    page = VARIANTS["ex-3-1-2"].page
+    assert student_data("ex-3-1-2") == dict(zip(("Kp", "Ki", "Kd"), _gains(), strict=True))
+    with pytest.raises(TypeError):
+        page["Kp"] = 1.0
+    got = student_data("ex-3-1-2")
+    got["Kp"] = 1.0  # a copy: the page's data stay
+    assert page["Kp"] == _gains()[0]

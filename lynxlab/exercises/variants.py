@@ -23,7 +23,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,6 +41,39 @@ from .checks import judge
 
 __all__ = ["Variant", "VARIANTS", "NO_VARIANT", "student_data", "reference_for",
            "expected_shape", "variant", "VariantData", "judge_for"]
+
+
+@dataclass(frozen=True, eq=False)
+class _LazyPage(Mapping):
+    """A read-only mapping computed on first use (data that cost a design to compute).
+
+    ex-3-1-2's page data are the course's PID gains, a root-locus design with
+    python-control (~1 s to import); built at import, they made every page that shows an
+    exercise pay for it.
+
+    Parameters
+    ----------
+    compute : callable
+        ``compute() -> mapping or iterable of (key, value)``, called once.
+    """
+
+    compute: Callable
+
+    @functools.cached_property
+    def _data(self):
+        return frozen_mapping(dict(self.compute()))
+
+    def __getitem__(self, key):
+        return self._data[key]
+
+    def __iter__(self):
+        return iter(self._data)
+
+    def __len__(self):
+        return len(self._data)
+
+    def __repr__(self):
+        return repr(dict(self._data))
 
 
 @dataclass(frozen=True)
@@ -69,7 +102,8 @@ class Variant:
     shares: str = ""
 
     def __post_init__(self):
-        object.__setattr__(self, "page", frozen_mapping(dict(self.page)))
+        if not isinstance(self.page, _LazyPage):
+            object.__setattr__(self, "page", frozen_mapping(dict(self.page)))
         object.__setattr__(self, "units", frozen_mapping(dict(self.units)))
         object.__setattr__(self, "hidden", tuple(self.hidden))
 
@@ -202,7 +236,8 @@ def _variants() -> dict:
             rng.uniform(-0.09, -0.02)), 3)}, {"d": "N m"}),
         "ex-3-1-1": Variant({"d": -0.01}, lambda rng: {"d": round(float(
             rng.uniform(-0.03, -0.004)), 4)}, {"d": "N m"}),
-        "ex-3-1-2": Variant(dict(zip(("Kp", "Ki", "Kd"), _gains(), strict=True)), lambda rng: {
+        "ex-3-1-2": Variant(_LazyPage(lambda: zip(("Kp", "Ki", "Kd"), _gains(), strict=True)),
+                            lambda rng: {
             "Kp": round(float(rng.uniform(5.0, 30.0)), 2),
             "Ki": round(float(rng.uniform(0.5, 5.0)), 2),
             "Kd": round(float(rng.uniform(0.05, 0.5)), 3)},
