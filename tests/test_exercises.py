@@ -379,14 +379,15 @@ def test_variant_prompts_show_the_students_data():
 
 
 def test_showing_an_exercise_does_not_import_python_control():
-    # python-control costs ~1 s to import; a page that only shows an exercise's data or
-    # checks an answer must not pay it (chapter3_metrics imports it where it is used)
+    # python-control costs ~1 s to import, scipy.optimize ~0.3 s; a page that only shows an
+    # exercise's data or checks an answer must not pay for them (chapter3_metrics and
+    # chapter7 import them where they are used)
     import subprocess
     import sys
 
     code = ("import sys; from lynxlab.exercises.variants import variant; variant('ex-4-3-1');"
             " from lynxlab.exercises import check; check('ex-2-5-2', None);"
-            " print('control' in sys.modules)")
+            " print('control' in sys.modules or 'scipy.optimize' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.strip()
     assert out == "False"
