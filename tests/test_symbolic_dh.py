@@ -83,7 +83,7 @@ def test_A1inv_H_is_A2_to_A5():
         assert np.abs(np.array(f(*v), dtype=float)).max() < 1e-13
 
 
-# The Lynx6 matrices are built with the exact shortcut _collapse instead of trigsimp (about
+# The Lynx6 matrices are built with the exact shortcut collapse instead of trigsimp (about
 # 50 times faster); the book prints them, so they must be the very expressions (==, not
 # merely equal in value) that the general trigsimp route gives.
 def test_lynx6_matrices_are_the_trigsimp_route_exactly():
@@ -103,7 +103,7 @@ def test_collapse_catches_what_trigsimp_does():
               -s(q1) * c(q3) - s(q3) * c(q1) * c(q2),     # no -1 pulled out of the sum
               a2 * s(q1) ** 2 + a2 * c(q1) ** 2,          # Pythagoras
               c(q1) * (a2 * c(q2) + a3 * c(q2 + q3))):    # common factor kept
-        assert sdh._collapse(sp.expand(e)) == sp.trigsimp(sp.expand(e)), e
+        assert sdh.collapse(sp.expand(e)) == sp.trigsimp(sp.expand(e)), e
 
 
 def test_memoised_trigsimp_is_trigsimp_on_the_book_expressions():

@@ -26,7 +26,7 @@ __all__ = [
     "q", "d1", "a2", "a3", "a4", "d5", "LENGTHS",
     "dh_matrix", "lynx6_table", "link_matrices", "forward_chain", "simplify_matrix",
     "shorthand", "to_latex", "inverse_transform", "lynx6_H", "lynx6_inverses",
-    "lynx6_A1inv_H", "fk_function", "PRINTED", "PRINTED_EQUATIONS", "printed",
+    "lynx6_A1inv_H", "collapse", "fk_function", "PRINTED", "PRINTED_EQUATIONS", "printed",
     "check_printed_equation", "compare_printed", "parse_shorthand",
     "Discrepancy",
 ]
@@ -127,15 +127,30 @@ def simplify_matrix(M) -> sp.Matrix:
     return M.applyfunc(lambda e: sp.trigsimp(sp.expand(e)))
 
 
-def _collapse(e):
+def collapse(e):
     """Exact, cheap simplification of a DH product entry: Pythagoras, then sums of angles.
 
     ``sin(q)**2 -> 1 - cos(q)**2`` and expansion cancel ``sin**2 + cos**2``; fu's ``TR10i``
     folds ``c2 c3 - s2 s3`` into ``cos(q2 + q3)``; ``factor_terms`` (leaving signs alone)
-    pulls out the common factors such as ``cos(q1)``. Every step is an identity. On the Lynx6
-    products this gives exactly (``==``) what :func:`simplify_matrix`'s ``trigsimp`` gives,
-    about 50 times faster (``tests/test_symbolic_dh.py`` compares the two); it is not a
-    general replacement for ``trigsimp``.
+    pulls out the common factors such as ``cos(q1)``. Every step is an identity. On the
+    Lynx6 products this gives exactly (``==``) what :func:`simplify_matrix`'s ``trigsimp``
+    gives, about 50 times faster (``tests/test_symbolic_dh.py`` compares the two); it is
+    not a general replacement for ``trigsimp``.
+
+    Parameters
+    ----------
+    e : sympy.Expr
+        An expression in sines and cosines of ``q1..q5`` (and the lengths).
+
+    Returns
+    -------
+    sympy.Expr
+
+    Examples
+    --------
+    >>> c, s = sp.cos, sp.sin
+    >>> collapse(c(q[1]) * c(q[2]) - s(q[1]) * s(q[2]))
+    cos(q2 + q3)
     """
     from sympy.simplify.fu import TR10i
 
@@ -145,13 +160,13 @@ def _collapse(e):
 
 @cache
 def _trigsimp(e):
-    """``trigsimp(e)``, reached faster through :func:`_collapse` first, memoised per expression.
+    """``trigsimp(e)``, reached faster through :func:`collapse` first, memoised per expression.
 
     ``trigsimp`` of the collapsed form is shorter work and gives the same result on the
     book's expressions (tests/test_symbolic_dh.py checks every one); sympy expressions are
     immutable, so sharing a memoised result is safe.
     """
-    return sp.trigsimp(_collapse(e))
+    return sp.trigsimp(collapse(e))
 
 
 def forward_chain(As, simplify: bool = True) -> list:
@@ -208,8 +223,8 @@ def lynx6_H() -> tuple:
     tuple of sympy.ImmutableMatrix
     """
     out, H = [], sp.eye(4)
-    for A in link_matrices():  # forward_chain, with the exact shortcut _collapse for trigsimp
-        H = (H * A).applyfunc(_collapse)
+    for A in link_matrices():  # forward_chain, with the exact shortcut collapse for trigsimp
+        H = (H * A).applyfunc(collapse)
         out.append(sp.ImmutableMatrix(H))
     return tuple(out)
 
@@ -222,7 +237,7 @@ def lynx6_inverses() -> tuple:
     -------
     tuple of sympy.ImmutableMatrix
     """
-    return tuple(sp.ImmutableMatrix(_rigid_inverse(A).applyfunc(_collapse))
+    return tuple(sp.ImmutableMatrix(_rigid_inverse(A).applyfunc(collapse))
                  for A in link_matrices())
 
 
@@ -234,7 +249,7 @@ def lynx6_A1inv_H() -> sp.Matrix:
     -------
     sympy.ImmutableMatrix
     """
-    return sp.ImmutableMatrix((lynx6_inverses()[0] * lynx6_H()[-1]).applyfunc(_collapse))
+    return sp.ImmutableMatrix((lynx6_inverses()[0] * lynx6_H()[-1]).applyfunc(collapse))
 
 
 # -- the thesis's shorthand: c1 = cos q1, s234 = sin(q2 + q3 + q4), ... ---------------------------
