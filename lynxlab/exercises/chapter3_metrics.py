@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import functools
 
-import control
 import numpy as np
 
 from .. import thesis
@@ -66,6 +65,9 @@ def dominant_pair() -> complex:
     complex
         The pole of the complex pair nearest the imaginary axis.
     """
+    import control  # here, not at import: python-control (with scipy.signal) costs ~2 s of
+    # CPU, paid by every notebook that imports lynxlab.exercises for check()
+
     T = control.feedback(pid_tf(*_gains()) * _m.tf(), 1)
     return complex(min((p for p in T.poles() if p.imag > 0), key=lambda p: abs(p.real)))
 
