@@ -84,17 +84,48 @@ def _pip_version() -> tuple:
     return max(found, default=(0,))
 
 
+def _bundled_pip_wheel() -> Path | None:
+    """The pip wheel this Python's ``ensurepip`` carries (None if it has none)."""
+    try:
+        import ensurepip
+    except ImportError:  # some distributions split it off (python3-venv)
+        return None
+    found = sorted(Path(ensurepip.__file__).parent.glob("_bundled/pip-*.whl"))
+    return found[-1] if found else None
+
+
+def _make_venv() -> None:
+    """A new .venv with a pip of at least MIN_PIP.
+
+    ``venv`` with pip runs ensurepip, which installs and byte-compiles its bundled (old)
+    pip and setuptools, only for ensure_env to replace that pip: 4.5 s of CPU, then 1 s
+    for the upgrade. Instead the venv is made without pip and the bundled wheel itself
+    (pip runs from its wheel: ``python pip.whl/pip``) installs the recent pip, without
+    byte-compiling it: 2.5 s of CPU, 8 s instead of 16 s wall at load 5 (issue 23).
+    Without a bundled wheel, or if that fails, it is venv's own ensurepip as before.
+    """
+    wheel = _bundled_pip_wheel()
+    venv.EnvBuilder(with_pip=wheel is None, clear=True).create(VENV)
+    if wheel is not None:
+        pip_spec = "pip>=" + ".".join(str(p) for p in MIN_PIP)
+        rc = _run(PY, wheel / "pip", "install", "--quiet", "--disable-pip-version-check",
+                  "--no-compile", pip_spec, check=False)
+        if rc != 0:
+            _run(PY, "-m", "ensurepip", "--upgrade", "--default-pip")
+
+
 def ensure_env() -> dict:
     """Create or refresh .venv from environment.txt; return the environment to run in."""
     if not PY.exists():
         print(f"creating virtual environment in {VENV}", flush=True)
-        venv.EnvBuilder(with_pip=True, clear=True).create(VENV)
+        _make_venv()
     if not STAMP.exists() or STAMP.read_text() != _fingerprint():
         # A recent pip installs environment.txt twice as fast: into a fresh venv (load
         # 14.6) pip 23.2.1, which venv bundles with Python 3.11.7, took 185 s, pip 26.3.1
         # 94 s, and the upgrade 9 s. A pip that is already that recent is kept as it is.
         if _pip_version() < MIN_PIP:
-            _run(PY, "-m", "pip", "install", "--quiet", "--upgrade", "pip")
+            _run(PY, "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
+                 "--no-compile", "--upgrade", "pip")
         # --no-compile: byte-compiling all 750 MB of site-packages costs ~40 s of CPU per
         # fresh environment; instead each module is compiled once, on its first import,
         # into the venv (the environment below lets Python write those .pyc files)
