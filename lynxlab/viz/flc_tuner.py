@@ -305,6 +305,9 @@ class FLCTuner(Tuner):
         self._surface_key = None
         self._animated = [self.l_flc, self.l_pid, self.l_ref, self.t_bad]
         self._static_only = [self.t_metrics]
+        # the chrome key (limits, run length, joint) is the response axes' alone: a new
+        # joint redraws them, not the surface's axes and colour bar (Tuner.render)
+        self._chrome_axes = (ax1,)
 
     def _draw_surface(self, s: FLCSettings, sf: Surface):
         for a in self._surface_artists:

@@ -278,6 +278,10 @@ class Tuner:
         self._chrome = None
         self._chrome_key: Any = None
         self._chrome_drawn: Any = None
+        # the axes whose chrome the chrome key describes, if only they change (see render):
+        # a new key redraws just their part of the cached chrome, not the whole figure
+        self._chrome_axes: tuple = ()
+        self._fixed_boxes = None
         self._key: Any = None
         self._image = None  # the panel's ipywidgets.Image, once built
         self._status = None
@@ -371,11 +375,13 @@ class Tuner:
             else:
                 # the chrome alone changes rarely (axis limits): a new layer (e.g. the FLC's
                 # surface) is drawn over the cached chrome, without redrawing every tick
-                if (self._bg is None or self._chrome is None
-                        or self._chrome_key != self._chrome_drawn):
+                if self._bg is None or self._chrome is None:
                     canvas.draw()
+                    self._fixed_boxes = None  # measured again, after this draw
                     self._chrome = canvas.copy_from_bbox(self.figure.bbox)
                     self._chrome_drawn = self._chrome_key
+                elif self._chrome_key != self._chrome_drawn:
+                    self._redraw_chrome_axes()
                 else:
                     canvas.restore_region(self._chrome)
                 for a in self._layer:
@@ -387,6 +393,57 @@ class Tuner:
         for a in self._animated:
             self.figure.draw_artist(a)
         return canvas
+
+    def _redraw_chrome_axes(self):
+        """A new chrome key: redraw the chrome of ``self._chrome_axes`` only (or all of it).
+
+        The contract of ``_chrome_axes``: the chrome key describes those axes alone, and
+        everything else on the figure is fixed once drawn. The cached chrome is restored,
+        the columns of the figure each of those axes owns -- from its window box out to the
+        figure's edge or to the nearest other axes' tight box (ticks, labels, colour bar) --
+        are painted with the figure's background and the axes are drawn again there: the
+        same pixels as a full draw (tests/test_flc_tuner.py compares them), for a third of
+        its cost (tick labels are most of a draw). Axes that share columns with another
+        get a full draw.
+        """
+        from matplotlib.transforms import Bbox
+
+        canvas, fig = self._canvas, self.figure
+        mine = [ax for ax in self._chrome_axes if ax in fig.axes]
+        boxes = [] if mine else None
+        renderer = canvas.get_renderer()
+        if mine and self._fixed_boxes is None:  # the other axes are fixed: measured once
+            self._fixed_boxes = [ax.get_tightbbox(renderer) for ax in fig.axes
+                                 if ax not in mine]
+        for ax in mine:
+            wb = ax.get_window_extent(renderer)
+            x0, x1 = 0.0, fig.bbox.x1
+            for ob in self._fixed_boxes:
+                if ob.x0 >= wb.x1:
+                    x1 = min(x1, math.floor(ob.x0))
+                elif ob.x1 <= wb.x0:
+                    x0 = max(x0, math.ceil(ob.x1))
+                else:
+                    boxes = None
+                    break
+            if boxes is None:
+                break
+            boxes.append(Bbox.from_extents(x0, 0.0, x1, fig.bbox.y1))
+        if boxes is None:
+            canvas.draw()
+            self._fixed_boxes = None
+        else:
+            canvas.restore_region(self._chrome)
+            patch = fig.patch
+            for ax, box in zip(mine, boxes, strict=True):
+                patch.set_clip_box(box)
+                try:
+                    patch.draw(renderer)
+                finally:
+                    patch.set_clip_box(None)
+                ax.draw(renderer)  # leaves out its animated artists, as a full draw does
+        self._chrome = canvas.copy_from_bbox(fig.bbox)
+        self._chrome_drawn = self._chrome_key
 
     def png(self) -> bytes:
         """The live picture: the current figure at ``live_dpi`` as PNG bytes (fast path)."""
