@@ -363,3 +363,39 @@ def test_inclusion_exclusion_equals_the_envelope_walk(corners, data):
     assert ov.ok
     walk = FastMamdani.centroid_exact([pl_params(t) for t in terms], S, LO, HI, True, -7.0)
     assert ov.centroid(S, -7.0) == pytest.approx(walk, abs=1e-10 * (HI - LO))
+
+
+@pytest.mark.parametrize("overlap", [0.7, 1.3, 2.2])
+def test_many_points_mamdani_centroid_is_the_one_point_centroid_bit_for_bit(overlap):
+    # a surface (many points) and a simulation step (one point) read the same layer-cake
+    # tables (_Overlaps.centroid_rows / .centroid): the same numbers to the last bit, and
+    # the interval path (_centroid_generic) to rounding
+    f = FastMamdani(thesis_flc_system(overlap=overlap))
+    rng = np.random.default_rng(5)
+    e, d = rng.uniform(1.2 * ELO, 1.2 * EHI, 300), rng.uniform(1.2 * DLO, 1.2 * DHI, 300)
+    many = f.evaluate(e, d)[0]
+    one = np.array([f.eval_point_fired(a, b)[0][0] for a, b in zip(e, d, strict=True)])
+    np.testing.assert_array_equal(many, one)
+    S = f.term_strengths(e, d)[0]
+    np.testing.assert_allclose(many, f._centroid_generic(0, S), rtol=0, atol=1e-12 * SPAN)
+
+
+@settings(max_examples=40, deadline=None)
+@given(corners=st.lists(st.lists(st.sampled_from([-2.5, -2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0,
+                                                  3.0, 3.5]) | st.floats(-2.5, 3.5),
+                                 min_size=4, max_size=4), min_size=1, max_size=6),
+       data=st.data())
+def test_inclusion_exclusion_rows_equal_one_point_bit_for_bit(corners, data):
+    # _Overlaps.centroid_rows (every row at once) against .centroid (one row), on the
+    # partitions of the test above: vertical edges, shoulders, any overlap, zero strengths
+    from lynxlab.fuzzy.fast import _Overlaps
+
+    terms = [Term(f"T{k}", "trapmf", tuple(sorted(c))) for k, c in enumerate(corners)]
+    rows = data.draw(st.lists(st.lists(st.sampled_from([0.0, 1.0])
+                                       | st.floats(0.0, 1.0, allow_subnormal=False),
+                                       min_size=len(terms), max_size=len(terms)),
+                              min_size=1, max_size=12))
+    ov = _Overlaps(FastMamdani(_system_for(terms, "min")).outs[0])
+    assert ov.ok
+    got = ov.centroid_rows(np.array(rows), -7.0)
+    np.testing.assert_array_equal(got, [ov.centroid(r, -7.0) for r in rows])

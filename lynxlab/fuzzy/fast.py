@@ -367,6 +367,47 @@ class _Overlaps:
                                                     + (r1 * r1 - l1 * l1)))
         return M / A if A > 0.0 else no_fire
 
+    def centroid_rows(self, S, no_fire):
+        """:meth:`centroid` for every row of ``S`` (N, n_terms) at once, bit for bit.
+
+        The same operations in the same order, each over the N rows: the sets are visited
+        as in :meth:`centroid` and a set adds exactly 0.0 to the rows where it does not
+        fire, so every row's sums are the one-point sums (tests/test_fuzzy_fast.py).
+        """
+        arrays = self.__dict__.get("_arrays")
+        if arrays is None:  # the tables as arrays, made once
+            arrays = self._arrays = [
+                [(list(rest), sign, tuple(np.array(v) for v in tab[:7]), tab[7])
+                 for rest, sign, tab in sets] for sets in self.by_first]
+        N = S.shape[0]
+        A, M = np.zeros(N), np.zeros(N)
+        cols = [S[:, t] for t in range(S.shape[1])]
+        for t0, sets in enumerate(arrays):
+            s0 = cols[t0]
+            if not sets or not (s0 > 0.0).any():
+                continue
+            for rest, sign, (H, lH, rH, dl, dr, cumA, cumM), G in sets:
+                cq = s0
+                for t in rest:
+                    cq = np.minimum(cq, cols[t])
+                live = cq > 0.0
+                if not live.any():
+                    continue
+                cq = np.minimum(cq, G)
+                k = np.searchsorted(H, cq, side="right") - 1
+                y = cq - H[k]
+                l0, r0, dlk, drk = lH[k], rH[k], dl[k], dr[k]
+                l1, r1 = l0 + y * dlk, r0 + y * drk
+                lm, rm = l0 + 0.5 * y * dlk, r0 + 0.5 * y * drk
+                a = sign * (cumA[k] + 0.5 * y * ((r0 - l0) + (r1 - l1)))
+                m = sign * (cumM[k] + y / 12.0 * ((r0 * r0 - l0 * l0)
+                                                  + 4.0 * (rm * rm - lm * lm)
+                                                  + (r1 * r1 - l1 * l1)))
+                A += np.where(live, a, 0.0)
+                M += np.where(live, m, 0.0)
+        pos = A > 0.0
+        return np.where(pos, M / np.where(pos, A, 1.0), no_fire)
+
 
 class FastMamdani:
     """Exact centroid evaluation of a piecewise-linear :class:`MamdaniSystem`.
@@ -608,7 +649,19 @@ class FastMamdani:
             return self._centroid_small(k, s)
         if self._method != "centroid":
             return self._generic(k, s, self._method)
+        ov = self._overlaps_of(k) if self.system.implication == "min" else None
+        if ov is not None:  # Mamdani: the one-point tables, over all rows at once
+            S = s.reshape(-1, s.shape[-1])
+            return ov.centroid_rows(S, float(self.system.no_fire[k])).reshape(s.shape[:-1])
         return self._centroid_generic(k, s)
+
+    def _overlaps_of(self, k):
+        """The :class:`_Overlaps` tables of output ``k`` (made when first used), or None
+        when it has too many overlapping sets."""
+        ov = self._overlaps[k]
+        if ov is None:
+            ov = self._overlaps[k] = _Overlaps(self.outs[k])
+        return ov if ov.ok else None
 
     # -- any piecewise-linear partition, a few points: plain Python ---------------------
     def _prep_small(self):
@@ -628,6 +681,12 @@ class FastMamdani:
                           strict=True)), float(o.lo), float(o.hi)) for o in self.outs]
         dont_care = [bool((self._ant[:, i] < 0).any()) for i in range(len(self.ins))]
         self._small = (ins, rules, outs, dont_care)
+        # two inputs, one output, every rule using both: the rules as a (term, term) table
+        self._rules2 = None
+        if len(ins) == 2 and len(outs) == 1 and not any(dont_care):
+            self._rules2 = [[None] * len(ins[1]) for _ in ins[0]]
+            for (t0, t1), hit in rules.items():
+                self._rules2[t0][t1] = [(wr, cons[0]) for wr, cons in hit]
         self._overlaps = [None] * len(self.outs)  # _Overlaps per output, made when first used
         # per input, which terms can be non-zero where: the breakpoints X (every corner and
         # the universe bounds), and per interval between them (and per breakpoint: both its
@@ -640,7 +699,17 @@ class FastMamdani:
             on = [np.flatnonzero((xm[j] > pl.a) & (xm[j] < pl.d)).tolist()
                   for j in range(xm.size)] + [[]]
             at = [sorted(set(on[j]) | set(on[j - 1] if j else [])) for j in range(X.size)]
-            self._cands.append((X.tolist(), on, at))
+            # strictly inside interval j every term on it is one line: its rise, its top or
+            # its fall; so its membership is one expression there, the one _mu1 picks
+            # ((x - a) / (b - a) <= 1 <= (d - x) / (d - c) on a rise, and so on)
+            lines = []
+            for j in range(xm.size):
+                a, b, c, d = pl.a, pl.b, pl.c, pl.d
+                rise = [(t, float(a[t]), float(b[t] - a[t])) for t in on[j] if xm[j] < b[t]]
+                fall = [(t, float(d[t]), float(d[t] - c[t])) for t in on[j] if xm[j] > c[t]]
+                top = [t for t in on[j] if b[t] <= xm[j] <= c[t]]
+                lines.append((rise, fall, top))
+            self._cands.append((X.tolist(), on, at, lines))
 
     @staticmethod
     def _mu1(x, a, b, c, d):
@@ -689,14 +758,38 @@ class FastMamdani:
         use_min = self.system.and_op == "min"
         nz = []  # per input: (term, membership) of the terms it belongs to
         bis = _bisect_right
-        for terms, xv, dc, (X, on, at) in zip(ins, point, dont_care, self._cands, strict=True):
+        for terms, xv, dc, (X, _, at, lines) in zip(ins, point, dont_care, self._cands,
+                                                    strict=True):
             j = bis(X, xv) - 1
-            m = [(t, mu) for t in (at[j] if X[j] == xv else on[j])
-                 if (mu := mu1(xv, *terms[t])) > 0.0]
+            if X[j] == xv:  # on a breakpoint: the terms of both intervals, as _mu1 has them
+                m = [(t, mu) for t in at[j] if (mu := mu1(xv, *terms[t])) > 0.0]
+            else:
+                rise, fall, top = lines[j]
+                m = [(t, mu) for t, a, ba in rise if (mu := (xv - a) / ba) > 0.0]
+                if fall:
+                    m += [(t, mu) for t, d, dc_ in fall if (mu := (d - xv) / dc_) > 0.0]
+                if top:
+                    m += [(t, 1.0) for t in top]
             if dc:
                 m.append((-1, 1.0))
             nz.append(m)
         S = [[0.0] * len(o[0]) for o in outs]
+        if self._rules2 is not None:  # two inputs, one output: rules by (term, term) index
+            Sk = S[0]
+            table = self._rules2
+            for t0, v0 in nz[0]:
+                row = table[t0]
+                for t1, v1 in nz[1]:
+                    hit = row[t1]
+                    if hit is None:
+                        continue
+                    w = (v0 if v0 < v1 else v1) if use_min else v0 * v1
+                    for wr, ck in hit:
+                        wk = w * wr
+                        for t in ck:
+                            if wk > Sk[t]:
+                                Sk[t] = wk
+            return S
         if len(nz) == 2:  # two inputs (a PD-type FLC): no tuples of tuples
             fired = [((t0, t1), ((v0 if v0 < v1 else v1) if use_min else v0 * v1))
                      for t0, v0 in nz[0] for t1, v1 in nz[1]]
@@ -758,10 +851,8 @@ class FastMamdani:
         if self._method in ("mom", "som", "lom"):
             return self._maximum_exact(terms, row, lo, hi, mn, self._method, nofire)
         if mn and self._method == "centroid":
-            ov = self._overlaps[k]
-            if ov is None:
-                ov = self._overlaps[k] = _Overlaps(self.outs[k])
-            if ov.ok:
+            ov = self._overlaps_of(k)
+            if ov is not None:
                 return ov.centroid(row, nofire)
         return self.centroid_exact(terms, row, lo, hi, mn, nofire, self._method == "bisector")
 
