@@ -312,8 +312,10 @@ class FLCTuner(Tuner):
     def _draw_surface(self, s: FLCSettings, sf: Surface):
         for a in self._surface_artists:
             a.remove()
+        # the colour bar's limits, as numbers: a contour set sharing the colour bar's norm
+        # object would have the colour bar rebuild its artists on every new surface
         cs = self.ax2.contourf(sf.E, sf.DE, sf.U, levels=self._levels, cmap="coolwarm",
-                               norm=self._norm, extend="both")
+                               vmin=self._norm.vmin, vmax=self._norm.vmax, extend="both")
         arts = [cs]
         if (~sf.fires).any():
             arts.append(self.ax2.contourf(sf.E, sf.DE, (~sf.fires).astype(float),
