@@ -25,6 +25,7 @@ Mamdani system sums inclusion-exclusion tables over overlapping terms (:class:`_
 
 from __future__ import annotations
 
+import functools
 import math
 from bisect import bisect_right as _bisect_right
 
@@ -277,10 +278,21 @@ class _Overlaps:
                     if min(R0[list(q)].min(), R0[t]) > max(L0[list(q)].max(), L0[t])]
         self.ok = len(sets) <= self.MAX_SETS
         self.by_first = [[] for _ in range(n)]
+        self._arrays = ()
         if not self.ok:
             return
         with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
             self._tabulate(sets, o)
+        self.by_first = tuple(tuple(sets) for sets in self.by_first)  # shared: read only
+
+        def frozen(v):
+            v = np.array(v)
+            v.flags.writeable = False
+            return v
+
+        # the same tables as arrays, for centroid_rows
+        self._arrays = tuple(tuple((list(rest), sign, tuple(frozen(v) for v in tab[:7]), tab[7])
+                                   for rest, sign, tab in sets) for sets in self.by_first)
 
     def _tabulate(self, sets, o):
         """The layer-cake tables of every set of overlapping terms (see the class)."""
@@ -334,8 +346,9 @@ class _Overlaps:
             dl = np.diff(lH) / np.where(dH > 0, dH, 1.0)
             dr = np.diff(rH) / np.where(dH > 0, dH, 1.0)
             sign = 1.0 if len(q) % 2 else -1.0
-            table = (H.tolist(), lH.tolist(), rH.tolist(), dl.tolist() + [0.0],
-                     dr.tolist() + [0.0], cumA.tolist(), cumM.tolist(), G)
+            table = (tuple(H.tolist()), tuple(lH.tolist()), tuple(rH.tolist()),
+                     tuple(dl.tolist()) + (0.0,), tuple(dr.tolist()) + (0.0,),
+                     tuple(cumA.tolist()), tuple(cumM.tolist()), G)
             self.by_first[q[0]].append((q[1:], sign, table))
 
     def centroid(self, S, no_fire):
@@ -374,11 +387,7 @@ class _Overlaps:
         as in :meth:`centroid` and a set adds exactly 0.0 to the rows where it does not
         fire, so every row's sums are the one-point sums (tests/test_fuzzy_fast.py).
         """
-        arrays = self.__dict__.get("_arrays")
-        if arrays is None:  # the tables as arrays, made once
-            arrays = self._arrays = [
-                [(list(rest), sign, tuple(np.array(v) for v in tab[:7]), tab[7])
-                 for rest, sign, tab in sets] for sets in self.by_first]
+        arrays = self._arrays
         N = S.shape[0]
         A, M = np.zeros(N), np.zeros(N)
         cols = [S[:, t] for t in range(S.shape[1])]
@@ -407,6 +416,20 @@ class _Overlaps:
                 M += np.where(live, m, 0.0)
         pos = A > 0.0
         return np.where(pos, M / np.where(pos, A, 1.0), no_fire)
+
+
+@functools.lru_cache(maxsize=32)
+def _overlaps_cached(key):
+    """The :class:`_Overlaps` of one output partition, ``key = (a + b + c + d, lo, hi)``
+    (corners as one tuple): tabulated once per process and shared, read only, by every
+    system with that partition (a tuner builds a system for its run and one for its
+    surface at each new overlap; the tables cost ~6 ms)."""
+    flat, lo, hi = key
+    n = len(flat) // 4
+    o = _PL.__new__(_PL)
+    o.a, o.b, o.c, o.d = (np.array(flat[i * n:(i + 1) * n]) for i in range(4))
+    o.lo, o.hi = lo, hi
+    return _Overlaps(o)
 
 
 class FastMamdani:
@@ -660,7 +683,10 @@ class FastMamdani:
         when it has too many overlapping sets."""
         ov = self._overlaps[k]
         if ov is None:
-            ov = self._overlaps[k] = _Overlaps(self.outs[k])
+            o = self.outs[k]
+            key = (tuple(np.concatenate([o.a, o.b, o.c, o.d]).tolist()), float(o.lo),
+                   float(o.hi))
+            ov = self._overlaps[k] = _overlaps_cached(key)
         return ov if ov.ok else None
 
     # -- any piecewise-linear partition, a few points: plain Python ---------------------
@@ -692,23 +718,22 @@ class FastMamdani:
         # the universe bounds), and per interval between them (and per breakpoint: both its
         # intervals, for a vertical edge there) the terms whose support meets it
         self._cands = []
-        for pl in self.ins:
+        for pl, terms in zip(self.ins, ins, strict=True):
             X = np.unique(np.clip(np.concatenate([pl.a, pl.b, pl.c, pl.d, [pl.lo, pl.hi]]),
                                   pl.lo, pl.hi))
             xm = 0.5 * (X[:-1] + X[1:])
-            on = [np.flatnonzero((xm[j] > pl.a) & (xm[j] < pl.d)).tolist()
-                  for j in range(xm.size)] + [[]]
+            inside = (xm[:, None] > pl.a) & (xm[:, None] < pl.d)
+            on = [np.flatnonzero(row).tolist() for row in inside] + [[]]
             at = [sorted(set(on[j]) | set(on[j - 1] if j else [])) for j in range(X.size)]
             # strictly inside interval j every term on it is one line: its rise, its top or
             # its fall; so its membership is one expression there, the one _mu1 picks
             # ((x - a) / (b - a) <= 1 <= (d - x) / (d - c) on a rise, and so on)
             lines = []
-            for j in range(xm.size):
-                a, b, c, d = pl.a, pl.b, pl.c, pl.d
-                rise = [(t, float(a[t]), float(b[t] - a[t])) for t in on[j] if xm[j] < b[t]]
-                fall = [(t, float(d[t]), float(d[t] - c[t])) for t in on[j] if xm[j] > c[t]]
-                top = [t for t in on[j] if b[t] <= xm[j] <= c[t]]
-                lines.append((rise, fall, top))
+            for j, m in enumerate(xm.tolist()):
+                tj = [(t, *terms[t]) for t in on[j]]
+                lines.append(([(t, a, b - a) for t, a, b, c, d in tj if m < b],
+                              [(t, d, d - c) for t, a, b, c, d in tj if m > c],
+                              [t for t, a, b, c, d in tj if b <= m <= c]))
             self._cands.append((X.tolist(), on, at, lines))
 
     @staticmethod
