@@ -351,5 +351,8 @@ class FLCTuner(Tuner):
             self.ax1.set_ylim(*ylim)
             self.ax1.set_xlim(0.0, s.t_end)
             self.ax1.set_ylabel(f"joint {s.joint + 1} angle (deg)")
-            self.ax1.set_title(f"joint {s.joint + 1}: home -> {res.target_deg:g} deg", fontsize=9)
+            # y given: the axes has no top ticks, so the automatic title position is 1.0, and
+            # placing it costs every redraw the tight boxes of the top axis (~1/6 of a draw)
+            self.ax1.set_title(f"joint {s.joint + 1}: home -> {res.target_deg:g} deg", fontsize=9,
+                               y=1.0)
         return key
