@@ -9,14 +9,19 @@ from lynxlab.viz.flc_tuner import FLCSettings, FLCTuner, evaluate
 FAST = FLCSettings(t_end=0.4)
 
 
-def test_evaluate_matches_a_direct_run():
+@pytest.mark.parametrize(("overlap", "defuzz"), [(1.0, "centroid"), (1.3, "centroid"),
+                                                 (1.15, "bisector"), (0.8, "lom")])
+def test_evaluate_matches_a_direct_run(overlap, defuzz):
+    # the tuner's run (its controller without telemetry) is the controller's own run,
+    # sample for sample
     from lynxlab.engine import simulate
     from lynxlab.fuzzy import thesis_flc
     from lynxlab.motor import LYNX6_MOTORS
 
-    out = evaluate(FAST)
-    res = simulate(LYNX6_MOTORS[0], thesis_flc(), np.array([np.deg2rad(120.0)]), t_end=0.4)
-    np.testing.assert_allclose(out.theta_deg, np.degrees(res.theta[:, 0]))
+    out = evaluate(FLCSettings(t_end=0.4, overlap=overlap, defuzz=defuzz))
+    res = simulate(LYNX6_MOTORS[0], thesis_flc(overlap=overlap, defuzz=defuzz),
+                   np.array([np.deg2rad(120.0)]), t_end=0.4)
+    np.testing.assert_array_equal(out.theta_deg, np.degrees(res.theta[:, 0]))
     assert out.stable and out.target_deg == 120.0 and out.t_pid.shape == out.t.shape
 
 

@@ -208,3 +208,22 @@ def test_status_line_follows_the_run_rule():
     for Kp, Ki, Kd in ((13.37, 0.0, 0.3), (14.0, 1.4, 0.16), (60.0, 40.0, 0.02)):
         res = evaluate(replace(default_settings(), Kp=Kp, Ki=Ki, Kd=Kd))
         assert res.verdict.startswith("stable") == res.stable, res.verdict
+
+
+def test_live_png_is_the_canvas_pixels():
+    # the live picture's own PNG writer (no filter, one zlib stream): the canvas's RGB
+    # pixels exactly, as Pillow reads them back; a wrong buffer is refused by name
+    import io
+
+    from PIL import Image
+
+    from lynxlab.viz.tuner import rgb_png
+
+    tu = PIDTuner()
+    png = tu.png()
+    rgba = np.asarray(tu._canvas.buffer_rgba())
+    img = Image.open(io.BytesIO(png))
+    assert img.mode == "RGB" and img.size == (rgba.shape[1], rgba.shape[0])
+    np.testing.assert_array_equal(np.asarray(img), rgba[:, :, :3])
+    with pytest.raises(ValueError, match="rgba must be an"):
+        rgb_png(rgba[:, :, :3])

@@ -159,6 +159,22 @@ def _controller(s: FLCSettings):
                            k_e=s.k_e, k_de=s.k_de, k_u=s.k_u)
 
 
+class _Untraced:
+    """A controller's ``reset`` and ``step`` without its ``telemetry``: the tuner shows the
+    joint angle only, and the engine records a controller's telemetry at every sample
+    (~3 us of the ~40 us an FLC sample costs); the run itself is the same, sample for
+    sample (tests/test_flc_tuner.py).
+
+    Parameters
+    ----------
+    controller : object
+        Any controller of the engine's protocol.
+    """
+
+    def __init__(self, controller):
+        self.reset, self.step = controller.reset, controller.step
+
+
 def _frozen(*arrays):
     for a in arrays:
         a.flags.writeable = False
@@ -211,7 +227,8 @@ def evaluate(settings: FLCSettings = FLCSettings()) -> FLCResult:
     motor = LYNX6_MOTORS[s.joint]
     target_deg = float(thesis.DESIRED_DEG[s.joint])
     target = np.deg2rad(target_deg)
-    res = simulate(motor, _controller(s), np.array([target]), t_end=s.t_end, dt=s.dt)
+    res = simulate(motor, _Untraced(_controller(s)), np.array([target]), t_end=s.t_end,
+                   dt=s.dt)
     m = step_metrics(res.t, res.theta[:, 0], target, stable=res.stable, reason=res.reason)
     t_pid, th_pid, m_pid = _pid_run(s.joint, s.t_end, s.dt)
     t, th = _frozen(res.t, np.degrees(res.theta[:, 0]))
