@@ -75,12 +75,26 @@ def test_a_new_surface_is_a_layer_over_the_cached_axes():
 
     tu = FLCTuner(FLCSettings(t_end=0.3))
     tu.png()
-    for change in ({"overlap": 1.2}, {"k_u": 0.3}, {"n_terms": 5}, {"joint": 2}):
+    full, layer = [], []  # full draws of the figure, and draws of the surface's layer
+    draw, draw_artist = tu._canvas.draw, tu.figure.draw_artist
+    tu._canvas.draw = lambda: (full.append(1), draw())[1]
+    tu.figure.draw_artist = lambda a: (layer.append(a) if a in tu._layer else None,
+                                       draw_artist(a))[1]
+    for change in ({"overlap": 1.2}, {"k_u": 0.3}, {"n_terms": 5}, {"joint": 2},
+                   {"joint": 4, "overlap": 0.9}):
         chrome = tu._chrome
+        full.clear(), layer.clear()
         tu.update(**change)
         live = tu.png()
         if "overlap" in change or "n_terms" in change:
-            assert tu._chrome is chrome  # the axes were not drawn again
+            assert layer  # a new surface is drawn ...
+        if "joint" not in change:
+            assert tu._chrome is chrome and not full  # ... over the cached axes
+        else:
+            # a new joint redraws the response axes alone, over the cached chrome, and
+            # keeps the cached surface unless it changed too
+            assert tu._chrome is not chrome and not full
+            assert bool(layer) == ("overlap" in change)
         tu._bg = tu._chrome = None
         np.testing.assert_array_equal(pixels(live), pixels(tu.png()))
 

@@ -345,6 +345,7 @@ class FLCTuner(Tuner):
         self.ax2.title.set_animated(True)
         self._surface_artists = arts
         self._layer = [*arts, self.ax2.title]
+        self._layer_key = (s.n_terms, s.overlap, s.implication, s.defuzz)
 
     def _draw(self, s: FLCSettings, res: FLCResult):
         self.l_flc.set_data(res.t, res.theta_deg)

@@ -318,6 +318,7 @@ class Tuner:
         # the axes whose chrome the chrome key describes, if only they change (see render):
         # a new key redraws just their part of the cached chrome, not the whole figure
         self._chrome_axes: tuple = ()
+        self._layer_key: Any = None  # what the layer shows (see _reuse_layer)
         self._fixed_boxes = None
         self._key: Any = None
         self._image = None  # the panel's ipywidgets.Image, once built
@@ -417,14 +418,18 @@ class Tuner:
                     self._fixed_boxes = None  # measured again, after this draw
                     self._chrome = canvas.copy_from_bbox(self.figure.bbox)
                     self._chrome_drawn = self._chrome_key
+                    layer_done = False
                 elif self._chrome_key != self._chrome_drawn:
-                    self._redraw_chrome_axes()
+                    layer_done = self._redraw_chrome_axes()
                 else:
                     canvas.restore_region(self._chrome)
-                for a in self._layer:
-                    self.figure.draw_artist(a)
+                    layer_done = False
+                if not layer_done:
+                    for a in self._layer:
+                        self.figure.draw_artist(a)
             self._bg = canvas.copy_from_bbox(self.figure.bbox)
             self._bg_key = self._key
+            self._bg_layer = (list(self._layer), self._layer_key)
         else:
             canvas.restore_region(self._bg)
         for a in self._animated:
@@ -481,6 +486,35 @@ class Tuner:
                 ax.draw(renderer)  # leaves out its animated artists, as a full draw does
         self._chrome = canvas.copy_from_bbox(fig.bbox)
         self._chrome_drawn = self._chrome_key
+        return boxes is not None and self._reuse_layer(boxes, renderer)
+
+    def _reuse_layer(self, boxes, renderer) -> bool:
+        """After a partial chrome redraw: put back the old background (chrome and layer)
+        outside ``boxes`` instead of drawing the layer again, when the layer is the one in
+        it (the same artists and the same ``_layer_key``, which a subclass sets to what its
+        layer shows; None: never reused) and lies outside ``boxes`` (each artist's clip box,
+        or its extent if unclipped). True if it did."""
+        old = getattr(self, "_bg_layer", None)
+        if self._bg is None or old is None or self._layer_key is None:
+            return False
+        artists, key = old
+        if (key != self._layer_key or len(artists) != len(self._layer)
+                or any(a is not b for a, b in zip(artists, self._layer, strict=True))):
+            return False
+        for a in self._layer:
+            ext = a.get_clip_box() if a.get_clip_on() and a.get_clip_box() is not None \
+                else a.get_window_extent(renderer)
+            if any(not (ext.x0 >= b.x1 or ext.x1 <= b.x0) for b in boxes):
+                return False
+        W, H = self.figure.bbox.x1, self.figure.bbox.y1
+        edges = sorted((b.x0, b.x1) for b in boxes)
+        x = 0.0
+        for x0, x1 in [*edges, (W, W)]:  # the columns between the redrawn ones
+            if x0 > x:
+                # full-height strips, in place (xy: where the saved region's corner goes)
+                self._canvas.restore_region(self._bg, bbox=(x, 0, x0, H), xy=(0, 0))
+            x = max(x, x1)
+        return True
 
     def png(self) -> bytes:
         """The live picture: the current figure at ``live_dpi`` as PNG bytes (fast path)."""
