@@ -213,9 +213,9 @@ class FuzzyController:
             U = np.array([r[0] for r in res]).reshape(E.shape)
             return U, np.array([r[1] for r in res]).reshape(E.shape)
         if self.fast and np.size(E) == 1 and np.size(DE) == 1:  # one joint: no arrays
-            (u1,), (f1,) = self._engine.eval_point_fired(np.ravel(E)[0], np.ravel(DE)[0])
-            shape = np.shape(E) if np.shape(E) == np.shape(DE) else \
-                np.broadcast_shapes(np.shape(E), np.shape(DE))
+            E, DE = np.asarray(E, float), np.asarray(DE, float)
+            (u1,), (f1,) = self._engine.eval_point_fired(E.item(), DE.item())
+            shape = E.shape if E.shape == DE.shape else np.broadcast_shapes(E.shape, DE.shape)
             return np.full(shape, u1), np.full(shape, f1)
         S = self._engine.term_strengths(E, DE)[0]
         fired = S.max(-1) > 0
