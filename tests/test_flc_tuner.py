@@ -9,14 +9,19 @@ from lynxlab.viz.flc_tuner import FLCSettings, FLCTuner, evaluate
 FAST = FLCSettings(t_end=0.4)
 
 
-def test_evaluate_matches_a_direct_run():
+@pytest.mark.parametrize(("overlap", "defuzz"), [(1.0, "centroid"), (1.3, "centroid"),
+                                                 (1.15, "bisector"), (0.8, "lom")])
+def test_evaluate_matches_a_direct_run(overlap, defuzz):
+    # the tuner's run (its controller without telemetry) is the controller's own run,
+    # sample for sample
     from lynxlab.engine import simulate
     from lynxlab.fuzzy import thesis_flc
     from lynxlab.motor import LYNX6_MOTORS
 
-    out = evaluate(FAST)
-    res = simulate(LYNX6_MOTORS[0], thesis_flc(), np.array([np.deg2rad(120.0)]), t_end=0.4)
-    np.testing.assert_allclose(out.theta_deg, np.degrees(res.theta[:, 0]))
+    out = evaluate(FLCSettings(t_end=0.4, overlap=overlap, defuzz=defuzz))
+    res = simulate(LYNX6_MOTORS[0], thesis_flc(overlap=overlap, defuzz=defuzz),
+                   np.array([np.deg2rad(120.0)]), t_end=0.4)
+    np.testing.assert_array_equal(out.theta_deg, np.degrees(res.theta[:, 0]))
     assert out.stable and out.target_deg == 120.0 and out.t_pid.shape == out.t.shape
 
 
@@ -70,12 +75,26 @@ def test_a_new_surface_is_a_layer_over_the_cached_axes():
 
     tu = FLCTuner(FLCSettings(t_end=0.3))
     tu.png()
-    for change in ({"overlap": 1.2}, {"k_u": 0.3}, {"n_terms": 5}, {"joint": 2}):
+    full, layer = [], []  # full draws of the figure, and draws of the surface's layer
+    draw, draw_artist = tu._canvas.draw, tu.figure.draw_artist
+    tu._canvas.draw = lambda: (full.append(1), draw())[1]
+    tu.figure.draw_artist = lambda a: (layer.append(a) if a in tu._layer else None,
+                                       draw_artist(a))[1]
+    for change in ({"overlap": 1.2}, {"k_u": 0.3}, {"n_terms": 5}, {"joint": 2},
+                   {"joint": 4, "overlap": 0.9}):
         chrome = tu._chrome
+        full.clear(), layer.clear()
         tu.update(**change)
         live = tu.png()
         if "overlap" in change or "n_terms" in change:
-            assert tu._chrome is chrome  # the axes were not drawn again
+            assert layer  # a new surface is drawn ...
+        if "joint" not in change:
+            assert tu._chrome is chrome and not full  # ... over the cached axes
+        else:
+            # a new joint redraws the response axes alone, over the cached chrome, and
+            # keeps the cached surface unless it changed too
+            assert tu._chrome is not chrome and not full
+            assert bool(layer) == ("overlap" in change)
         tu._bg = tu._chrome = None
         np.testing.assert_array_equal(pixels(live), pixels(tu.png()))
 

@@ -25,6 +25,7 @@ Mamdani system sums inclusion-exclusion tables over overlapping terms (:class:`_
 
 from __future__ import annotations
 
+import functools
 import math
 from bisect import bisect_right as _bisect_right
 
@@ -277,10 +278,21 @@ class _Overlaps:
                     if min(R0[list(q)].min(), R0[t]) > max(L0[list(q)].max(), L0[t])]
         self.ok = len(sets) <= self.MAX_SETS
         self.by_first = [[] for _ in range(n)]
+        self._arrays = ()
         if not self.ok:
             return
         with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
             self._tabulate(sets, o)
+        self.by_first = tuple(tuple(sets) for sets in self.by_first)  # shared: read only
+
+        def frozen(v):
+            v = np.array(v)
+            v.flags.writeable = False
+            return v
+
+        # the same tables as arrays, for centroid_rows
+        self._arrays = tuple(tuple((list(rest), sign, tuple(frozen(v) for v in tab[:7]), tab[7])
+                                   for rest, sign, tab in sets) for sets in self.by_first)
 
     def _tabulate(self, sets, o):
         """The layer-cake tables of every set of overlapping terms (see the class)."""
@@ -334,8 +346,9 @@ class _Overlaps:
             dl = np.diff(lH) / np.where(dH > 0, dH, 1.0)
             dr = np.diff(rH) / np.where(dH > 0, dH, 1.0)
             sign = 1.0 if len(q) % 2 else -1.0
-            table = (H.tolist(), lH.tolist(), rH.tolist(), dl.tolist() + [0.0],
-                     dr.tolist() + [0.0], cumA.tolist(), cumM.tolist(), G)
+            table = (tuple(H.tolist()), tuple(lH.tolist()), tuple(rH.tolist()),
+                     tuple(dl.tolist()) + (0.0,), tuple(dr.tolist()) + (0.0,),
+                     tuple(cumA.tolist()), tuple(cumM.tolist()), G)
             self.by_first[q[0]].append((q[1:], sign, table))
 
     def centroid(self, S, no_fire):
@@ -366,6 +379,57 @@ class _Overlaps:
                                                     + 4.0 * (rm * rm - lm * lm)
                                                     + (r1 * r1 - l1 * l1)))
         return M / A if A > 0.0 else no_fire
+
+    def centroid_rows(self, S, no_fire):
+        """:meth:`centroid` for every row of ``S`` (N, n_terms) at once, bit for bit.
+
+        The same operations in the same order, each over the N rows: the sets are visited
+        as in :meth:`centroid` and a set adds exactly 0.0 to the rows where it does not
+        fire, so every row's sums are the one-point sums (tests/test_fuzzy_fast.py).
+        """
+        arrays = self._arrays
+        N = S.shape[0]
+        A, M = np.zeros(N), np.zeros(N)
+        cols = [S[:, t] for t in range(S.shape[1])]
+        for t0, sets in enumerate(arrays):
+            s0 = cols[t0]
+            if not sets or not (s0 > 0.0).any():
+                continue
+            for rest, sign, (H, lH, rH, dl, dr, cumA, cumM), G in sets:
+                cq = s0
+                for t in rest:
+                    cq = np.minimum(cq, cols[t])
+                live = cq > 0.0
+                if not live.any():
+                    continue
+                cq = np.minimum(cq, G)
+                k = np.searchsorted(H, cq, side="right") - 1
+                y = cq - H[k]
+                l0, r0, dlk, drk = lH[k], rH[k], dl[k], dr[k]
+                l1, r1 = l0 + y * dlk, r0 + y * drk
+                lm, rm = l0 + 0.5 * y * dlk, r0 + 0.5 * y * drk
+                a = sign * (cumA[k] + 0.5 * y * ((r0 - l0) + (r1 - l1)))
+                m = sign * (cumM[k] + y / 12.0 * ((r0 * r0 - l0 * l0)
+                                                  + 4.0 * (rm * rm - lm * lm)
+                                                  + (r1 * r1 - l1 * l1)))
+                A += np.where(live, a, 0.0)
+                M += np.where(live, m, 0.0)
+        pos = A > 0.0
+        return np.where(pos, M / np.where(pos, A, 1.0), no_fire)
+
+
+@functools.lru_cache(maxsize=32)
+def _overlaps_cached(key):
+    """The :class:`_Overlaps` of one output partition, ``key = (a + b + c + d, lo, hi)``
+    (corners as one tuple): tabulated once per process and shared, read only, by every
+    system with that partition (a tuner builds a system for its run and one for its
+    surface at each new overlap; the tables cost ~6 ms)."""
+    flat, lo, hi = key
+    n = len(flat) // 4
+    o = _PL.__new__(_PL)
+    o.a, o.b, o.c, o.d = (np.array(flat[i * n:(i + 1) * n]) for i in range(4))
+    o.lo, o.hi = lo, hi
+    return _Overlaps(o)
 
 
 class FastMamdani:
@@ -608,7 +672,22 @@ class FastMamdani:
             return self._centroid_small(k, s)
         if self._method != "centroid":
             return self._generic(k, s, self._method)
+        ov = self._overlaps_of(k) if self.system.implication == "min" else None
+        if ov is not None:  # Mamdani: the one-point tables, over all rows at once
+            S = s.reshape(-1, s.shape[-1])
+            return ov.centroid_rows(S, float(self.system.no_fire[k])).reshape(s.shape[:-1])
         return self._centroid_generic(k, s)
+
+    def _overlaps_of(self, k):
+        """The :class:`_Overlaps` tables of output ``k`` (made when first used), or None
+        when it has too many overlapping sets."""
+        ov = self._overlaps[k]
+        if ov is None:
+            o = self.outs[k]
+            key = (tuple(np.concatenate([o.a, o.b, o.c, o.d]).tolist()), float(o.lo),
+                   float(o.hi))
+            ov = self._overlaps[k] = _overlaps_cached(key)
+        return ov if ov.ok else None
 
     # -- any piecewise-linear partition, a few points: plain Python ---------------------
     def _prep_small(self):
@@ -628,19 +707,34 @@ class FastMamdani:
                           strict=True)), float(o.lo), float(o.hi)) for o in self.outs]
         dont_care = [bool((self._ant[:, i] < 0).any()) for i in range(len(self.ins))]
         self._small = (ins, rules, outs, dont_care)
+        # two inputs, one output, every rule using both: the rules as a (term, term) table
+        self._rules2 = None
+        if len(ins) == 2 and len(outs) == 1 and not any(dont_care):
+            self._rules2 = [[None] * len(ins[1]) for _ in ins[0]]
+            for (t0, t1), hit in rules.items():
+                self._rules2[t0][t1] = [(wr, cons[0]) for wr, cons in hit]
         self._overlaps = [None] * len(self.outs)  # _Overlaps per output, made when first used
         # per input, which terms can be non-zero where: the breakpoints X (every corner and
         # the universe bounds), and per interval between them (and per breakpoint: both its
         # intervals, for a vertical edge there) the terms whose support meets it
         self._cands = []
-        for pl in self.ins:
+        for pl, terms in zip(self.ins, ins, strict=True):
             X = np.unique(np.clip(np.concatenate([pl.a, pl.b, pl.c, pl.d, [pl.lo, pl.hi]]),
                                   pl.lo, pl.hi))
             xm = 0.5 * (X[:-1] + X[1:])
-            on = [np.flatnonzero((xm[j] > pl.a) & (xm[j] < pl.d)).tolist()
-                  for j in range(xm.size)] + [[]]
+            inside = (xm[:, None] > pl.a) & (xm[:, None] < pl.d)
+            on = [np.flatnonzero(row).tolist() for row in inside] + [[]]
             at = [sorted(set(on[j]) | set(on[j - 1] if j else [])) for j in range(X.size)]
-            self._cands.append((X.tolist(), on, at))
+            # strictly inside interval j every term on it is one line: its rise, its top or
+            # its fall; so its membership is one expression there, the one _mu1 picks
+            # ((x - a) / (b - a) <= 1 <= (d - x) / (d - c) on a rise, and so on)
+            lines = []
+            for j, m in enumerate(xm.tolist()):
+                tj = [(t, *terms[t]) for t in on[j]]
+                lines.append(([(t, a, b - a) for t, a, b, c, d in tj if m < b],
+                              [(t, d, d - c) for t, a, b, c, d in tj if m > c],
+                              [t for t, a, b, c, d in tj if b <= m <= c]))
+            self._cands.append((X.tolist(), on, at, lines))
 
     @staticmethod
     def _mu1(x, a, b, c, d):
@@ -689,14 +783,38 @@ class FastMamdani:
         use_min = self.system.and_op == "min"
         nz = []  # per input: (term, membership) of the terms it belongs to
         bis = _bisect_right
-        for terms, xv, dc, (X, on, at) in zip(ins, point, dont_care, self._cands, strict=True):
+        for terms, xv, dc, (X, _, at, lines) in zip(ins, point, dont_care, self._cands,
+                                                    strict=True):
             j = bis(X, xv) - 1
-            m = [(t, mu) for t in (at[j] if X[j] == xv else on[j])
-                 if (mu := mu1(xv, *terms[t])) > 0.0]
+            if X[j] == xv:  # on a breakpoint: the terms of both intervals, as _mu1 has them
+                m = [(t, mu) for t in at[j] if (mu := mu1(xv, *terms[t])) > 0.0]
+            else:
+                rise, fall, top = lines[j]
+                m = [(t, mu) for t, a, ba in rise if (mu := (xv - a) / ba) > 0.0]
+                if fall:
+                    m += [(t, mu) for t, d, dc_ in fall if (mu := (d - xv) / dc_) > 0.0]
+                if top:
+                    m += [(t, 1.0) for t in top]
             if dc:
                 m.append((-1, 1.0))
             nz.append(m)
         S = [[0.0] * len(o[0]) for o in outs]
+        if self._rules2 is not None:  # two inputs, one output: rules by (term, term) index
+            Sk = S[0]
+            table = self._rules2
+            for t0, v0 in nz[0]:
+                row = table[t0]
+                for t1, v1 in nz[1]:
+                    hit = row[t1]
+                    if hit is None:
+                        continue
+                    w = (v0 if v0 < v1 else v1) if use_min else v0 * v1
+                    for wr, ck in hit:
+                        wk = w * wr
+                        for t in ck:
+                            if wk > Sk[t]:
+                                Sk[t] = wk
+            return S
         if len(nz) == 2:  # two inputs (a PD-type FLC): no tuples of tuples
             fired = [((t0, t1), ((v0 if v0 < v1 else v1) if use_min else v0 * v1))
                      for t0, v0 in nz[0] for t1, v1 in nz[1]]
@@ -758,10 +876,8 @@ class FastMamdani:
         if self._method in ("mom", "som", "lom"):
             return self._maximum_exact(terms, row, lo, hi, mn, self._method, nofire)
         if mn and self._method == "centroid":
-            ov = self._overlaps[k]
-            if ov is None:
-                ov = self._overlaps[k] = _Overlaps(self.outs[k])
-            if ov.ok:
+            ov = self._overlaps_of(k)
+            if ov is not None:
                 return ov.centroid(row, nofire)
         return self.centroid_exact(terms, row, lo, hi, mn, nofire, self._method == "bisector")
 

@@ -159,6 +159,22 @@ def _controller(s: FLCSettings):
                            k_e=s.k_e, k_de=s.k_de, k_u=s.k_u)
 
 
+class _Untraced:
+    """A controller's ``reset`` and ``step`` without its ``telemetry``: the tuner shows the
+    joint angle only, and the engine records a controller's telemetry at every sample
+    (~3 us of the ~40 us an FLC sample costs); the run itself is the same, sample for
+    sample (tests/test_flc_tuner.py).
+
+    Parameters
+    ----------
+    controller : object
+        Any controller of the engine's protocol.
+    """
+
+    def __init__(self, controller):
+        self.reset, self.step = controller.reset, controller.step
+
+
 def _frozen(*arrays):
     for a in arrays:
         a.flags.writeable = False
@@ -211,7 +227,8 @@ def evaluate(settings: FLCSettings = FLCSettings()) -> FLCResult:
     motor = LYNX6_MOTORS[s.joint]
     target_deg = float(thesis.DESIRED_DEG[s.joint])
     target = np.deg2rad(target_deg)
-    res = simulate(motor, _controller(s), np.array([target]), t_end=s.t_end, dt=s.dt)
+    res = simulate(motor, _Untraced(_controller(s)), np.array([target]), t_end=s.t_end,
+                   dt=s.dt)
     m = step_metrics(res.t, res.theta[:, 0], target, stable=res.stable, reason=res.reason)
     t_pid, th_pid, m_pid = _pid_run(s.joint, s.t_end, s.dt)
     t, th = _frozen(res.t, np.degrees(res.theta[:, 0]))
@@ -305,12 +322,17 @@ class FLCTuner(Tuner):
         self._surface_key = None
         self._animated = [self.l_flc, self.l_pid, self.l_ref, self.t_bad]
         self._static_only = [self.t_metrics]
+        # the chrome key (limits, run length, joint) is the response axes' alone: a new
+        # joint redraws them, not the surface's axes and colour bar (Tuner.render)
+        self._chrome_axes = (ax1,)
 
     def _draw_surface(self, s: FLCSettings, sf: Surface):
         for a in self._surface_artists:
             a.remove()
+        # the colour bar's limits, as numbers: a contour set sharing the colour bar's norm
+        # object would have the colour bar rebuild its artists on every new surface
         cs = self.ax2.contourf(sf.E, sf.DE, sf.U, levels=self._levels, cmap="coolwarm",
-                               norm=self._norm, extend="both")
+                               vmin=self._norm.vmin, vmax=self._norm.vmax, extend="both")
         arts = [cs]
         if (~sf.fires).any():
             arts.append(self.ax2.contourf(sf.E, sf.DE, (~sf.fires).astype(float),
@@ -323,6 +345,7 @@ class FLCTuner(Tuner):
         self.ax2.title.set_animated(True)
         self._surface_artists = arts
         self._layer = [*arts, self.ax2.title]
+        self._layer_key = (s.n_terms, s.overlap, s.implication, s.defuzz)
 
     def _draw(self, s: FLCSettings, res: FLCResult):
         self.l_flc.set_data(res.t, res.theta_deg)
@@ -346,5 +369,8 @@ class FLCTuner(Tuner):
             self.ax1.set_ylim(*ylim)
             self.ax1.set_xlim(0.0, s.t_end)
             self.ax1.set_ylabel(f"joint {s.joint + 1} angle (deg)")
-            self.ax1.set_title(f"joint {s.joint + 1}: home -> {res.target_deg:g} deg", fontsize=9)
+            # y given: the axes has no top ticks, so the automatic title position is 1.0, and
+            # placing it costs every redraw the tight boxes of the top axis (~1/6 of a draw)
+            self.ax1.set_title(f"joint {s.joint + 1}: home -> {res.target_deg:g} deg", fontsize=9,
+                               y=1.0)
         return key

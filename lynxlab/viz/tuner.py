@@ -39,13 +39,16 @@ from __future__ import annotations
 
 import io
 import math
+import struct
 import time
+import zlib
 from dataclasses import dataclass, fields, replace
 from typing import Any, ClassVar
 
 from . import context
 
-__all__ = ["Control", "Tuner", "MAX_SAMPLES", "nice_limits", "nice_ceil", "keep_limits"]
+__all__ = ["Control", "Tuner", "MAX_SAMPLES", "nice_limits", "nice_ceil", "keep_limits",
+           "rgb_png"]
 
 #: largest ``t_end / dt`` a tuner run may ask for (the engine's own cap is 2e7)
 MAX_SAMPLES = 200_000
@@ -121,6 +124,40 @@ def keep_limits(current, lo: float, hi: float, fill: float = 0.4) -> tuple[float
         if a <= min(lo, hi) and max(lo, hi) <= b and abs(hi - lo) >= fill * (b - a):
             return current
     return nice_limits(lo, hi)
+
+
+# -- the live picture ------------------------------------------------------------------
+def _png_chunk(tag: bytes, data: bytes) -> bytes:
+    return (struct.pack(">I", len(data)) + tag + data
+            + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF))
+
+
+def rgb_png(rgba, level: int = 1) -> bytes:
+    """A PNG (8-bit RGB, no filter, zlib ``level``) of an ``(h, w, 4)`` RGBA pixel buffer.
+
+    The live picture is re-encoded at every slider step; written directly -- each row its
+    filter byte 0 and its pixels, one zlib stream -- it costs ~60 % of Pillow's encoder
+    (whose adaptive row filters compress a little better), for the same pixels.
+
+    Parameters
+    ----------
+    rgba : buffer or ndarray (h, w, 4) of uint8
+        The pixels (e.g. an Agg canvas's ``buffer_rgba()``); alpha is dropped.
+    level : int
+        zlib compression level, 0..9.
+    """
+    import numpy as np
+
+    a = np.asarray(rgba)
+    if a.ndim != 3 or a.shape[2] != 4 or a.dtype != np.uint8:
+        raise ValueError(f"rgba must be an (h, w, 4) uint8 buffer, got shape {a.shape}, "
+                         f"dtype {a.dtype}")
+    h, w = a.shape[:2]
+    rows = np.zeros((h, 1 + 3 * w), dtype=np.uint8)  # column 0: the filter byte (none)
+    rows[:, 1:] = a[:, :, :3].reshape(h, 3 * w)
+    header = struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)  # 8 bits, RGB, no interlace
+    return (b"\x89PNG\r\n\x1a\n" + _png_chunk(b"IHDR", header)
+            + _png_chunk(b"IDAT", zlib.compress(rows.tobytes(), level)) + _png_chunk(b"IEND", b""))
 
 
 # -- the controls ----------------------------------------------------------------------
@@ -278,6 +315,11 @@ class Tuner:
         self._chrome = None
         self._chrome_key: Any = None
         self._chrome_drawn: Any = None
+        # the axes whose chrome the chrome key describes, if only they change (see render):
+        # a new key redraws just their part of the cached chrome, not the whole figure
+        self._chrome_axes: tuple = ()
+        self._layer_key: Any = None  # what the layer shows (see _reuse_layer)
+        self._fixed_boxes = None
         self._key: Any = None
         self._image = None  # the panel's ipywidgets.Image, once built
         self._status = None
@@ -371,33 +413,112 @@ class Tuner:
             else:
                 # the chrome alone changes rarely (axis limits): a new layer (e.g. the FLC's
                 # surface) is drawn over the cached chrome, without redrawing every tick
-                if (self._bg is None or self._chrome is None
-                        or self._chrome_key != self._chrome_drawn):
+                if self._bg is None or self._chrome is None:
                     canvas.draw()
+                    self._fixed_boxes = None  # measured again, after this draw
                     self._chrome = canvas.copy_from_bbox(self.figure.bbox)
                     self._chrome_drawn = self._chrome_key
+                    layer_done = False
+                elif self._chrome_key != self._chrome_drawn:
+                    layer_done = self._redraw_chrome_axes()
                 else:
                     canvas.restore_region(self._chrome)
-                for a in self._layer:
-                    self.figure.draw_artist(a)
+                    layer_done = False
+                if not layer_done:
+                    for a in self._layer:
+                        self.figure.draw_artist(a)
             self._bg = canvas.copy_from_bbox(self.figure.bbox)
             self._bg_key = self._key
+            self._bg_layer = (list(self._layer), self._layer_key)
         else:
             canvas.restore_region(self._bg)
         for a in self._animated:
             self.figure.draw_artist(a)
         return canvas
 
+    def _redraw_chrome_axes(self):
+        """A new chrome key: redraw the chrome of ``self._chrome_axes`` only (or all of it).
+
+        The contract of ``_chrome_axes``: the chrome key describes those axes alone, and
+        everything else on the figure is fixed once drawn. The cached chrome is restored,
+        the columns of the figure each of those axes owns -- from its window box out to the
+        figure's edge or to the nearest other axes' tight box (ticks, labels, colour bar) --
+        are painted with the figure's background and the axes are drawn again there: the
+        same pixels as a full draw (tests/test_flc_tuner.py compares them), for a third of
+        its cost (tick labels are most of a draw). Axes that share columns with another
+        get a full draw.
+        """
+        from matplotlib.transforms import Bbox
+
+        canvas, fig = self._canvas, self.figure
+        mine = [ax for ax in self._chrome_axes if ax in fig.axes]
+        boxes = [] if mine else None
+        renderer = canvas.get_renderer()
+        if mine and self._fixed_boxes is None:  # the other axes are fixed: measured once
+            self._fixed_boxes = [ax.get_tightbbox(renderer) for ax in fig.axes
+                                 if ax not in mine]
+        for ax in mine:
+            wb = ax.get_window_extent(renderer)
+            x0, x1 = 0.0, fig.bbox.x1
+            for ob in self._fixed_boxes:
+                if ob.x0 >= wb.x1:
+                    x1 = min(x1, math.floor(ob.x0))
+                elif ob.x1 <= wb.x0:
+                    x0 = max(x0, math.ceil(ob.x1))
+                else:
+                    boxes = None
+                    break
+            if boxes is None:
+                break
+            boxes.append(Bbox.from_extents(x0, 0.0, x1, fig.bbox.y1))
+        if boxes is None:
+            canvas.draw()
+            self._fixed_boxes = None
+        else:
+            canvas.restore_region(self._chrome)
+            patch = fig.patch
+            for ax, box in zip(mine, boxes, strict=True):
+                patch.set_clip_box(box)
+                try:
+                    patch.draw(renderer)
+                finally:
+                    patch.set_clip_box(None)
+                ax.draw(renderer)  # leaves out its animated artists, as a full draw does
+        self._chrome = canvas.copy_from_bbox(fig.bbox)
+        self._chrome_drawn = self._chrome_key
+        return boxes is not None and self._reuse_layer(boxes, renderer)
+
+    def _reuse_layer(self, boxes, renderer) -> bool:
+        """After a partial chrome redraw: put back the old background (chrome and layer)
+        outside ``boxes`` instead of drawing the layer again, when the layer is the one in
+        it (the same artists and the same ``_layer_key``, which a subclass sets to what its
+        layer shows; None: never reused) and lies outside ``boxes`` (each artist's clip box,
+        or its extent if unclipped). True if it did."""
+        old = getattr(self, "_bg_layer", None)
+        if self._bg is None or old is None or self._layer_key is None:
+            return False
+        artists, key = old
+        if (key != self._layer_key or len(artists) != len(self._layer)
+                or any(a is not b for a, b in zip(artists, self._layer, strict=True))):
+            return False
+        for a in self._layer:
+            ext = a.get_clip_box() if a.get_clip_on() and a.get_clip_box() is not None \
+                else a.get_window_extent(renderer)
+            if any(not (ext.x0 >= b.x1 or ext.x1 <= b.x0) for b in boxes):
+                return False
+        W, H = self.figure.bbox.x1, self.figure.bbox.y1
+        edges = sorted((b.x0, b.x1) for b in boxes)
+        x = 0.0
+        for x0, x1 in [*edges, (W, W)]:  # the columns between the redrawn ones
+            if x0 > x:
+                # full-height strips, in place (xy: where the saved region's corner goes)
+                self._canvas.restore_region(self._bg, bbox=(x, 0, x0, H), xy=(0, 0))
+            x = max(x, x1)
+        return True
+
     def png(self) -> bytes:
         """The live picture: the current figure at ``live_dpi`` as PNG bytes (fast path)."""
-        from PIL import Image
-
-        canvas = self.render()
-        w, h = canvas.get_width_height()
-        img = Image.frombuffer("RGBA", (w, h), canvas.buffer_rgba(), "raw", "RGBA", 0, 1)
-        buf = io.BytesIO()
-        img.convert("RGB").save(buf, format="png", compress_level=1)
-        return buf.getvalue()
+        return rgb_png(self.render().buffer_rgba())
 
     def static_png(self, dpi: int | None = None) -> bytes:
         """The current figure as PNG bytes at ``dpi`` (default ``static_dpi``), fully drawn.
