@@ -37,6 +37,7 @@ from . import thesis
 from .checks import controller_protocol, known_keywords, readonly, real_array, real_scalar
 from .engine import RunResult, check_loads, simulate
 from .engine.linear_pid import LinearPIDLoop
+from .engine.loop import sample_count
 from .feedforward import LoadFeedforward
 from .motor import LYNX6_MOTORS, motor_sequence
 from .pid import PID
@@ -222,9 +223,10 @@ def _linear_feedforward_run(controller, motors, loads, feedforward, *,
     target = real_array("target_deg", target_deg)
     if tuple(ff_motors) != motors or target.shape != (n,):
         return None  # another loop, or run_ijc raises the error
+    dt = real_scalar("dt", dt, positive=True, unit="s")  # checked as the engine does,
+    sample_count(t_end, dt)  # before the controller is sized
     controller.reset(n)
     feedforward.reset(n)
-    dt = real_scalar("dt", dt, positive=True, unit="s")
     loop = LinearPIDLoop(list(motors), controller._Kp, controller._Ki, controller._Kd,
                          Tf=controller.Tf, dt=dt, feedforward=True)
     if not loop.is_stable():
