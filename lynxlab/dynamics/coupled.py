@@ -349,9 +349,9 @@ def _simulate_once(arm, plants, controller, reference, *, t_end, dt, loads, u_li
 
     X = np.empty((T, 3 * n))
     U = np.empty((T, n))
-    TA = np.full((T, n), np.nan)
-    TG = np.full((T, n), np.nan)
-    TC = np.full((T, n), np.nan)
+    # each sample's sums over its sub-steps of d, g and M_jj q''_j (the arm's torques,
+    # made means after the loop: the same arithmetic, one array operation for all samples)
+    S_tau, S_g, S_own = (np.full((T, n), np.nan) for _ in range(3))
     UFF = np.empty((T, n)) if feedforward is not None else None
     extra: dict[str, np.ndarray] = {}
     telemetry = getattr(controller, "telemetry", None)
@@ -368,6 +368,9 @@ def _simulate_once(arm, plants, controller, reference, *, t_end, dt, loads, u_li
     step = controller.step
     inv_h, half, quarter = 1.0 / h_sub, 0.5 * h_sub, 0.125 * h_sub * h_sub
     b_h = b * inv_h
+    # the step's constants as (n,) arrays: numpy multiplies by an array faster than by a
+    # Python float (the same products)
+    inv_h, half, quarter = (np.full(n, c) for c in (inv_h, half, quarter))
     acc = np.zeros(n)  # the last sub-step's mean acceleration
     for k in range(T):
         X[k] = x
@@ -399,10 +402,7 @@ def _simulate_once(arm, plants, controller, reference, *, t_end, dt, loads, u_li
             tau_sum = tau_sum + d
             g_sum = g_sum + g
             own_sum = own_sum + M.diagonal() * acc
-        # the sample's means over its sub-steps
-        TA[k] = tau_sum / substeps - Dk
-        TG[k] = -g_sum / substeps
-        TC[k] = TA[k] + (g_sum + own_sum) / substeps
+        S_tau[k], S_g[k], S_own[k] = tau_sum, g_sum, own_sum  # means: after the loop
         th = x[1::3]
         if check_limits and ((th < qlo).any() or (th > qhi).any()) and th.dot(th) <= L2:
             j = int(np.flatnonzero((th < qlo) | (th > qhi))[0])
@@ -426,7 +426,9 @@ def _simulate_once(arm, plants, controller, reference, *, t_end, dt, loads, u_li
     sl = slice(0, last)
     theta = X[sl, :, 1]
     ex = {key: val[sl] for key, val in extra.items()}
-    ex.update(tau_arm=TA[sl], tau_gravity=TG[sl], tau_coupling=TC[sl])
+    TA = S_tau[sl] / substeps - D[sl]  # the sample's means over its sub-steps
+    ex.update(tau_arm=TA, tau_gravity=-S_g[sl] / substeps,
+              tau_coupling=TA + (S_g[sl] + S_own[sl]) / substeps)
     if UFF is not None:
         ex["u_ff"] = UFF[sl]
     return RunResult(t=t[sl], r=R[sl], theta=theta, omega=X[sl, :, 2], i_a=X[sl, :, 0],
