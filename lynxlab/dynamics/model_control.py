@@ -97,21 +97,23 @@ class _PlanSamples:
 
     def __init__(self, trajectory):
         self.trajectory = trajectory
-        self._dt, self._rows = None, ()
+        self._dt, self._rows = None, ([], [], [])
 
     def __call__(self, k: int, dt: float):
         """``(q_d, q'_d, q''_d)`` at sample ``k`` (read-only (n,) rows)."""
-        if dt != self._dt or k >= len(self._rows[0]):
+        rows = self._rows
+        if dt != self._dt or k >= len(rows[0]):
             if dt != self._dt:
-                self._dt, self._rows = dt, ((), (), ())
-            k0 = len(self._rows[0])
+                self._dt, rows = dt, ([], [], [])
+                self._rows = rows
+            k0 = len(rows[0])
             t = np.arange(k0, max(k + 1, k0 + self.BLOCK)) * dt
             tr = self.trajectory
-            new = (tr.position(t), tr.velocity(t), tr.acceleration(t))
-            for a in new:
+            for kept, a in zip(rows, (tr.position(t), tr.velocity(t), tr.acceleration(t)),
+                               strict=True):
                 a.flags.writeable = False
-            self._rows = tuple((*old, *a) for old, a in zip(self._rows, new, strict=True))
-        return self._rows[0][k], self._rows[1][k], self._rows[2][k]
+                kept.extend(a)
+        return rows[0][k], rows[1][k], rows[2][k]
 
 
 def _arm(arm, required: bool):
