@@ -161,3 +161,22 @@ def test_the_one_state_evaluator_is_the_models_mass_bias_bit_for_bit(q, qd):
     for got, want in zip(fast(batch, np.stack([qd, qd])),
                          model.mass_bias(batch, np.stack([qd, qd])), strict=True):
         np.testing.assert_array_equal(got, want)
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.integers(0, 2 ** 32 - 1), st.floats(1e-6, 1e6))
+def test_the_one_system_solver_is_numpys_solve_bit_for_bit(seed, scale):
+    # the simulation calls LAPACK's gesv gufunc directly (no per-call argument checks)
+    from lynxlab.dynamics.coupled import _solve
+
+    rng = np.random.default_rng(seed)
+    a = np.eye(5) + scale * rng.normal(size=(5, 5))
+    b = rng.normal(size=5)
+    np.testing.assert_array_equal(_solve(a, b), np.linalg.solve(a, b))
+
+
+def test_the_one_system_solver_refuses_a_singular_matrix_as_numpy_does():
+    from lynxlab.dynamics.coupled import _solve
+
+    with pytest.raises(np.linalg.LinAlgError, match="Singular"):
+        _solve(np.ones((5, 5)), np.ones(5))

@@ -166,6 +166,35 @@ def _evaluator(arm: RigidArm, dynamics: str):
     raise ValueError(f"dynamics must be one of {DYNAMICS_PATHS}, got {dynamics!r}")
 
 
+def _one_system_solver():
+    """``np.linalg.solve`` of one float64 ``(n, n)`` system, without its per-call checks.
+
+    ``np.linalg.solve`` is LAPACK's ``gesv`` (the gufunc ``_umath_linalg.solve1``) behind
+    argument checks and dtype dispatch that cost more than a 5 x 5 solve; the simulation's
+    matrices are float64 and square by construction, so the gufunc is called directly,
+    under the same error state (a singular matrix raises ``LinAlgError``): the same numbers
+    bit for bit (tests/test_dynamics_coupled.py). numpy's private module may move: then
+    the public function.
+    """
+    try:
+        from numpy.linalg import _umath_linalg
+        from numpy.linalg._linalg import _raise_linalgerror_singular
+        solve1 = _umath_linalg.solve1
+    except (ImportError, AttributeError):  # another numpy layout: the public function
+        return np.linalg.solve
+    state = dict(call=_raise_linalgerror_singular, invalid="call", over="ignore",
+                 divide="ignore", under="ignore")
+
+    def solve(a, b):
+        with np.errstate(**state):
+            return solve1(a, b, signature="dd->d")
+
+    return solve
+
+
+_solve = _one_system_solver()
+
+
 class _OneState:
     """``model.mass_bias`` for the one (n,) state of a simulation step, bit for bit.
 
@@ -364,7 +393,7 @@ def _simulate_once(arm, plants, controller, reference, *, t_end, dt, loads, u_li
     if check_limits:  # the sliver of slack of the kinematics (LIMIT_SLACK)
         qlo, qhi = qlo - LIMIT_SLACK, qhi + LIMIT_SLACK
     stable, reason, last = True, "", T
-    solve, adot, bvdot, bwdot = np.linalg.solve, Ad.dot, Bv.dot, Bw.dot
+    solve, adot, bvdot, bwdot = _solve, Ad.dot, Bv.dot, Bw.dot
     step = controller.step
     inv_h, half, quarter = 1.0 / h_sub, 0.5 * h_sub, 0.125 * h_sub * h_sub
     b_h = b * inv_h
