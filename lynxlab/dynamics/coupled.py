@@ -166,6 +166,35 @@ def _evaluator(arm: RigidArm, dynamics: str):
     raise ValueError(f"dynamics must be one of {DYNAMICS_PATHS}, got {dynamics!r}")
 
 
+def _one_system_solver():
+    """``np.linalg.solve`` of one float64 ``(n, n)`` system, without its per-call checks.
+
+    ``np.linalg.solve`` is LAPACK's ``gesv`` (the gufunc ``_umath_linalg.solve1``) behind
+    argument checks and dtype dispatch that cost more than a 5 x 5 solve; the simulation's
+    matrices are float64 and square by construction, so the gufunc is called directly,
+    under the same error state (a singular matrix raises ``LinAlgError``): the same numbers
+    bit for bit (tests/test_dynamics_coupled.py). numpy's private module may move: then
+    the public function.
+    """
+    try:
+        from numpy.linalg import _umath_linalg
+        from numpy.linalg._linalg import _raise_linalgerror_singular
+        solve1 = _umath_linalg.solve1
+    except (ImportError, AttributeError):  # another numpy layout: the public function
+        return np.linalg.solve
+    state = dict(call=_raise_linalgerror_singular, invalid="call", over="ignore",
+                 divide="ignore", under="ignore")
+
+    def solve(a, b):
+        with np.errstate(**state):
+            return solve1(a, b, signature="dd->d")
+
+    return solve
+
+
+_solve = _one_system_solver()
+
+
 class _OneState:
     """``model.mass_bias`` for the one (n,) state of a simulation step, bit for bit.
 
@@ -349,9 +378,9 @@ def _simulate_once(arm, plants, controller, reference, *, t_end, dt, loads, u_li
 
     X = np.empty((T, 3 * n))
     U = np.empty((T, n))
-    TA = np.full((T, n), np.nan)
-    TG = np.full((T, n), np.nan)
-    TC = np.full((T, n), np.nan)
+    # each sample's sums over its sub-steps of d, g and M_jj q''_j (the arm's torques,
+    # made means after the loop: the same arithmetic, one array operation for all samples)
+    S_tau, S_g, S_own = (np.full((T, n), np.nan) for _ in range(3))
     UFF = np.empty((T, n)) if feedforward is not None else None
     extra: dict[str, np.ndarray] = {}
     telemetry = getattr(controller, "telemetry", None)
@@ -364,10 +393,13 @@ def _simulate_once(arm, plants, controller, reference, *, t_end, dt, loads, u_li
     if check_limits:  # the sliver of slack of the kinematics (LIMIT_SLACK)
         qlo, qhi = qlo - LIMIT_SLACK, qhi + LIMIT_SLACK
     stable, reason, last = True, "", T
-    solve, adot, bvdot, bwdot = np.linalg.solve, Ad.dot, Bv.dot, Bw.dot
+    solve, adot, bvdot, bwdot = _solve, Ad.dot, Bv.dot, Bw.dot
     step = controller.step
     inv_h, half, quarter = 1.0 / h_sub, 0.5 * h_sub, 0.125 * h_sub * h_sub
     b_h = b * inv_h
+    # the step's constants as (n,) arrays: numpy multiplies by an array faster than by a
+    # Python float (the same products)
+    inv_h, half, quarter = (np.full(n, c) for c in (inv_h, half, quarter))
     acc = np.zeros(n)  # the last sub-step's mean acceleration
     for k in range(T):
         X[k] = x
@@ -399,10 +431,7 @@ def _simulate_once(arm, plants, controller, reference, *, t_end, dt, loads, u_li
             tau_sum = tau_sum + d
             g_sum = g_sum + g
             own_sum = own_sum + M.diagonal() * acc
-        # the sample's means over its sub-steps
-        TA[k] = tau_sum / substeps - Dk
-        TG[k] = -g_sum / substeps
-        TC[k] = TA[k] + (g_sum + own_sum) / substeps
+        S_tau[k], S_g[k], S_own[k] = tau_sum, g_sum, own_sum  # means: after the loop
         th = x[1::3]
         if check_limits and ((th < qlo).any() or (th > qhi).any()) and th.dot(th) <= L2:
             j = int(np.flatnonzero((th < qlo) | (th > qhi))[0])
@@ -426,7 +455,9 @@ def _simulate_once(arm, plants, controller, reference, *, t_end, dt, loads, u_li
     sl = slice(0, last)
     theta = X[sl, :, 1]
     ex = {key: val[sl] for key, val in extra.items()}
-    ex.update(tau_arm=TA[sl], tau_gravity=TG[sl], tau_coupling=TC[sl])
+    TA = S_tau[sl] / substeps - D[sl]  # the sample's means over its sub-steps
+    ex.update(tau_arm=TA, tau_gravity=-S_g[sl] / substeps,
+              tau_coupling=TA + (S_g[sl] + S_own[sl]) / substeps)
     if UFF is not None:
         ex["u_ff"] = UFF[sl]
     return RunResult(t=t[sl], r=R[sl], theta=theta, omega=X[sl, :, 2], i_a=X[sl, :, 0],
