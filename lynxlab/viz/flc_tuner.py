@@ -14,7 +14,8 @@
 What does not depend on a moved slider is cached: the PID run (per joint and run
 length), the fuzzy system and its surface (per terms, overlap, method, defuzzifier).
 Moving ``k_e``, ``k_de`` or ``k_u`` costs one FLC run and a redraw of the response
-curves; the surface is redrawn only when its own knobs change.
+curves; the surface is redrawn only when its own knobs change, and a new joint redraws the
+response axes alone (the surface's axes, colour bar and surface stay cached).
 """
 
 from __future__ import annotations

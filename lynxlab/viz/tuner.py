@@ -20,7 +20,9 @@ background: an update costs the simulation, a few ``draw_artist`` calls and one 
 encoding. The background (axes, ticks, labels, a control surface) is redrawn only when
 its key changes -- for example when a response outgrows the axis limits, which are
 rounded outward (:func:`nice_limits`) and kept while the curve fits them
-(:func:`keep_limits`) so that small moves do not change them. While a slider is dragged,
+(:func:`keep_limits`) so that small moves do not change them; a tuner whose changing
+chrome belongs to some axes only names them (``_chrome_axes``), and then only those axes are
+redrawn, over the cached rest of the figure. While a slider is dragged,
 the values that arrive during an update are merged into one next update
 (:meth:`Tuner._on_change`), so the picture never trails a queue of stale values.
 
