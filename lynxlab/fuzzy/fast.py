@@ -26,6 +26,7 @@ Mamdani system sums inclusion-exclusion tables over overlapping terms (:class:`_
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 from bisect import bisect_right as _bisect_right
 
@@ -707,6 +708,10 @@ class FastMamdani:
                           strict=True)), float(o.lo), float(o.hi)) for o in self.outs]
         dont_care = [bool((self._ant[:, i] < 0).any()) for i in range(len(self.ins))]
         self._small = (ins, rules, outs, dont_care)
+        # what one point's path reads at every sample, looked up once
+        self._clips = [(v.lo, v.hi, v.name) for v in self.system.inputs]
+        self._nofire = [float(u) for u in self.system.no_fire]
+        self._imp_min = self.system.implication == "min"
         # two inputs, one output, every rule using both: the rules as a (term, term) table
         self._rules2 = None
         if len(ins) == 2 and len(outs) == 1 and not any(dont_care):
@@ -775,9 +780,8 @@ class FastMamdani:
         return res
 
     def _point_strengths(self, point):
-        """Per output, the list of term strengths of one clipped point (a tuple of floats)."""
-        import itertools
-
+        """Per output, the list of term strengths of one clipped point (floats, one per
+        input)."""
         ins, rules, outs, dont_care = self._small
         mu1 = self._mu1
         use_min = self.system.and_op == "min"
@@ -859,20 +863,22 @@ class FastMamdani:
             S = self.term_strengths(*x)
             return tuple(float(o) for o in outs), tuple(bool(Sk.max() > 0) for Sk in S)
         point = []
-        for v, xv in zip(sysm.inputs, x, strict=True):
+        for (lo, hi, name), xv in zip(self._clips, x, strict=True):
             xv = float(xv)
             if xv != xv:
-                raise ValueError(f"input {v.name!r} contains NaN")
-            point.append(v.lo if xv < v.lo else (v.hi if xv > v.hi else xv))
-        S = self._point_strengths(tuple(point))
+                raise ValueError(f"input {name!r} contains NaN")
+            point.append(lo if xv < lo else (hi if xv > hi else xv))
+        S = self._point_strengths(point)
+        if len(S) == 1:  # one output (a controller)
+            return (self._crisp_small(0, S[0]),), (max(S[0]) > 0.0,)
         return (tuple(self._crisp_small(k, Sk) for k, Sk in enumerate(S)),
                 tuple(max(Sk) > 0.0 for Sk in S))
 
     def _crisp_small(self, k, row):
         """The crisp value of output ``k`` for one list of strengths (plain Python)."""
         terms, lo, hi = self._small[2][k]
-        nofire = float(self.system.no_fire[k])
-        mn = self.system.implication == "min"
+        nofire = self._nofire[k]
+        mn = self._imp_min
         if self._method in ("mom", "som", "lom"):
             return self._maximum_exact(terms, row, lo, hi, mn, self._method, nofire)
         if mn and self._method == "centroid":
@@ -1083,7 +1089,6 @@ class FastMamdani:
                for pl, v in zip(self.ins, self.system.inputs, strict=True)]
         outs = [(r[0].tolist(), r[1].tolist(), self.system.no_fire[k])
                 for k, r in enumerate(self._ruspini)]
-        import itertools
         corners = list(itertools.product((0, 1), repeat=len(ins)))
         self._scalar = (ins, outs, [T.tolist() for T in tables], corners, use_min,
                         self.system.implication == "min", self.system.clip_inputs)
