@@ -399,3 +399,27 @@ def test_inclusion_exclusion_rows_equal_one_point_bit_for_bit(corners, data):
     assert ov.ok
     got = ov.centroid_rows(np.array(rows), -7.0)
     np.testing.assert_array_equal(got, [ov.centroid(r, -7.0) for r in rows])
+
+
+def test_shared_layer_cake_tables_equal_fresh_ones_and_are_read_only():
+    # _overlaps_cached shares one _Overlaps per output partition between systems: the same
+    # numbers as tables made afresh, and nothing in it a caller can change in place
+    from lynxlab.fuzzy.fast import _Overlaps, _overlaps_cached
+
+    f = FastMamdani(thesis_flc_system(overlap=1.3))
+    g = FastMamdani(thesis_flc_system(overlap=1.3))
+    shared = f._overlaps_of(0)
+    assert g._overlaps_of(0) is shared and _overlaps_cached.cache_info().hits >= 1
+    fresh = _Overlaps(f.outs[0])
+    rng = np.random.default_rng(6)
+    S = rng.uniform(0.0, 1.0, (50, 7)) * (rng.uniform(size=(50, 7)) < 0.5)
+    np.testing.assert_array_equal(shared.centroid_rows(S, 0.0), fresh.centroid_rows(S, 0.0))
+    assert [shared.centroid(r, 0.0) for r in S.tolist()] == \
+        [fresh.centroid(r, 0.0) for r in S.tolist()]
+    assert isinstance(shared.by_first, tuple)
+    for sets in shared._arrays:
+        for rest, _, tables, _ in sets:
+            assert isinstance(rest, tuple)
+            for v in tables:
+                with pytest.raises(ValueError, match="read-only"):
+                    v[0] = 1.0

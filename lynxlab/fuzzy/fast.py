@@ -292,7 +292,7 @@ class _Overlaps:
             return v
 
         # the same tables as arrays, for centroid_rows
-        self._arrays = tuple(tuple((list(rest), sign, tuple(frozen(v) for v in tab[:7]), tab[7])
+        self._arrays = tuple(tuple((tuple(rest), sign, tuple(frozen(v) for v in tab[:7]), tab[7])
                                    for rest, sign, tab in sets) for sets in self.by_first)
 
     def _tabulate(self, sets, o):
