@@ -128,7 +128,7 @@ def _table_flc_reference(c, E, DE):
 
 
 @settings(max_examples=25, deadline=None, derandomize=True)
-@given(st.integers(1, 60), st.integers(0, 2**32 - 1))
+@given(st.integers(1, 130), st.integers(0, 2**32 - 1))  # both sides of TableFLC._FEW
 def test_table_flc_gathers_the_strengths_of_the_dense_formulation_bit_for_bit(n, seed):
     # fuzzy_output collects the four corner cells' strengths by index (the run's hot path);
     # it must be the dense formulation to the bit, signed zeros, edges and clipping included

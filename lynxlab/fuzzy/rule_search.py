@@ -173,24 +173,41 @@ class TableFLC(FuzzyController):
             ks.append(k)
         (ea, eb), (da, db) = mus
         m = len(TERMS7)
+        col, table = self._offsets(n)
         cell = m * ks[0] + ks[1]
         if self.tables.shape[0] > 1:
-            cell += m * m * np.arange(n)
+            cell += table
         # strengths in (n, 8) slots: a column's seven terms and a spare one that the
         # empty cells write to (it is dropped)
-        col = (m + 1) * np.arange(n)
         S = np.zeros((m + 1) * n)
-        fired = np.zeros(n, bool)
+        many = n > self._FEW
+        fired = np.zeros(n, bool) if many else None
         for w, off in ((np.minimum(ea, da), 0), (np.minimum(ea, db), 1),
                        (np.minimum(eb, da), m), (np.minimum(eb, db), m + 1)):
             term = self._slot[cell + off]
             slot = term + col
             S[slot] = np.maximum(S[slot], w)
-            fired |= (w > 0.0) & (term < m)  # a filled cell with a non-zero strength
+            if many:  # a filled cell with a non-zero strength (a max over a short axis
+                fired |= (w > 0.0) & (term < m)  # is slow for many columns)
         s = S.reshape(*shape, m + 1)[..., :m].copy()
         # the exact centroid of FastMamdani for this output partition (one implementation)
         U = self._engine._centroid(0, s)
-        return U, fired.reshape(shape)
+        return U, (fired.reshape(shape) if many else s.max(-1) > 0)
+
+    #: up to this many columns "fired" is the max of the strengths, beyond it it is
+    #: gathered with them (the same booleans)
+    _FEW = 64
+
+    def _offsets(self, n: int) -> tuple:
+        """``(8 arange(n), 49 arange(n))``: each column's first strength slot and first
+        cell of its table (read-only; kept for the last ``n``)."""
+        last = self.__dict__.get("_last_offsets")
+        if last is None or last[0] != n:
+            ar = np.arange(n)
+            col, table = (len(TERMS7) + 1) * ar, len(TERMS7) ** 2 * ar
+            col.flags.writeable = table.flags.writeable = False
+            last = self._last_offsets = (n, col, table)
+        return last[1], last[2]
 
 
 def _tile_motors(motors, P):
