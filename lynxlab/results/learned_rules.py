@@ -618,8 +618,10 @@ def compare_tables(tables, *, scalings=None, held_out_deg=HELD_OUT_DEG, spread: 
     # each table's two moves in one run of its own (columns (move, joint)); a batch of
     # tables would change the engine's summation order, and with it the noise digits of
     # the printed SSE figures (1e-12 deg: zero to rounding)
+    # (no telemetry: the figures and the kept runs do not read it)
     runs = [_batch_run(a, motors * 2, np.concatenate([thesis.DESIRED_DEG, held]),
-                       np.tile(home, 2), t_end, dt, tuple(np.tile(k, 2) for k in ks))[0]
+                       np.tile(home, 2), t_end, dt, tuple(np.tile(k, 2) for k in ks),
+                       record="none")[0]
             for a, ks in zip(As, ks_all, strict=True)]
     # the costs of every table in one run per test: the two moves, the perturbed arms
     c6, ch = (_rule_cost(A, motors=motors, target_deg=target, start_deg=None, scaling=ks_all,
