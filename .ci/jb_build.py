@@ -20,6 +20,7 @@ import sys
 # serves only the "iri" string format, which no notebook schema uses: go without it.
 sys.modules.setdefault("rfc3987_syntax", None)
 
+import doctree_owner  # noqa: E402  (beside this script)
 import jupyter_book.cli.main as jb_cli  # noqa: E402
 import jupyter_book.sphinx as jb_sphinx  # noqa: E402
 import read_schedule  # noqa: E402  (beside this script)
@@ -78,6 +79,17 @@ def _balanced_chunks(docnames, nproc, maxbatch=10, _inner=sphinx.util.parallel.m
 
 
 sphinx.builders.make_chunks = _balanced_chunks
+
+
+# The saved doctrees without the live environment (doctree_owner.py: each API page's
+# doctree pickled the whole environment with it)
+def _write_doctree(self, docname, doctree, *a, _inner=sphinx.builders.Builder.write_doctree,
+                   **kw):
+    doctree_owner.rehome(doctree)
+    return _inner(self, docname, doctree, *a, **kw)
+
+
+sphinx.builders.Builder.write_doctree = _write_doctree
 
 
 # Where the build's time goes: after Sphinx's build, print the read phase (which executes
