@@ -2,14 +2,17 @@
 
 Each of the book's notebooks starts a kernel and imports the exercise checker
 (``from lynxlab.exercises import check``). Importing it must not pull in python-control
-(with scipy.signal and scipy.stats, ~1 s of CPU per kernel on the 2-core machine): the
-checker needs it only inside the one function that builds a transfer function.
+(with scipy.signal and scipy.stats) or scipy.optimize: 0.75-1.85 s of CPU per kernel
+instead of 0.25 s on the 2-core machine. The checker needs them only inside the two
+functions that build a transfer function or find a root.
 """
 
 from __future__ import annotations
 
 import subprocess
 import sys
+
+import numpy as np
 
 
 def _loaded_after(statement: str, modules: tuple) -> list:
@@ -20,8 +23,11 @@ def _loaded_after(statement: str, modules: tuple) -> list:
     return eval(out.stdout.strip().splitlines()[-1])  # a printed list of str
 
 
-def test_exercise_checker_import_leaves_out_python_control():
-    assert _loaded_after("from lynxlab.exercises import check", ("control",)) == []
+HEAVY = ("control", "scipy", "sympy", "skfuzzy", "meshcat", "ipywidgets", "matplotlib")
+
+
+def test_exercise_checker_import_leaves_out_the_heavy_libraries():
+    assert _loaded_after("from lynxlab.exercises import check", HEAVY) == []
 
 
 def test_the_checker_still_answers_what_needs_python_control():
@@ -30,3 +36,9 @@ def test_the_checker_still_answers_what_needs_python_control():
 
     p = chapter3_metrics.dominant_pair()
     assert isinstance(p, complex) and p.imag > 0 and p.real < 0
+    # and Section 7.5's settling time on the sliding surface with scipy's brentq
+    from lynxlab.exercises import chapter7
+
+    t = chapter7._settle_on_surface()
+    lam = chapter7._LAM
+    assert 0 < t < 1 and abs((1 + lam * t) * np.exp(-lam * t) - 0.02) < 1e-9

@@ -10,7 +10,6 @@ import math
 from dataclasses import replace
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .. import thesis, trajectory
 from ..fuzzy import flc
@@ -115,6 +114,8 @@ _LAM = 60.0
 
 def _settle_on_surface() -> float:
     """Time for e(t) = (1 + lam t) exp(-lam t) to fall to 2 % (r = 3: double pole at -lam)."""
+    from scipy.optimize import brentq  # here: every notebook imports the checker, few this
+
     return float(brentq(lambda t: (1 + _LAM * t) * math.exp(-_LAM * t) - 0.02, 1e-9, 1.0))
 
 
