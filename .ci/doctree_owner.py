@@ -26,3 +26,34 @@ def rehome(doctree) -> int:
             node._document = None
             moved += 1
     return moved
+
+
+def detach_exercise_nodes(env, docname: str) -> int:
+    """Keep sphinx-exercise's registry entries of ``docname`` without the page around them.
+
+    The registry (``env.sphinx_exercise_registry``) keeps each exercise's and solution's
+    node for the post-transforms (titles, numbers, link texts: attributes and children).
+    An exercise's is a copy that still names its notebook's document, a solution's is the
+    node in the page itself (its parents lead to the whole page), so the pickled
+    environment held every notebook's doctree with its outputs: 5.9 MB, 1.8 MB without.
+    The parallel read sends the environment back from each chunk (one per notebook) and
+    the main process unpickles it, so the read paid that ~55 times. Each entry gets a copy
+    of its node with no parent and no document; what the post-transforms read is the same.
+    How many entries were detached.
+    """
+    registry = getattr(env, "sphinx_exercise_registry", None) or {}
+    done = 0
+    for entry in registry.values():
+        node = entry.get("node") if isinstance(entry, dict) else None
+        if node is None or entry.get("docname") != docname:
+            continue
+        if node.parent is None and all(getattr(n, "_document", None) is None
+                                       for n in node.findall()):
+            continue  # already on its own (its children too: they may name the page)
+        copy = node.deepcopy()
+        copy.resolved_title = getattr(node, "resolved_title", False)
+        for n in copy.findall():
+            n._document = None
+        entry["node"] = copy
+        done += 1
+    return done

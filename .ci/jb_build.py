@@ -82,10 +82,13 @@ sphinx.builders.make_chunks = _balanced_chunks
 
 
 # The saved doctrees without the live environment (doctree_owner.py: each API page's
-# doctree pickled the whole environment with it)
+# doctree pickled the whole environment with it), and the environment without the pages
+# (sphinx-exercise's registry kept every notebook's doctree in it). A read document is
+# saved here, in the read's worker process, before its environment goes back to the main.
 def _write_doctree(self, docname, doctree, *a, _inner=sphinx.builders.Builder.write_doctree,
                    **kw):
     doctree_owner.rehome(doctree)
+    doctree_owner.detach_exercise_nodes(self.env, docname)
     return _inner(self, docname, doctree, *a, **kw)
 
 

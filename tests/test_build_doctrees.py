@@ -84,3 +84,42 @@ def test_an_eval_rst_block_names_another_document_until_rehomed():
     assert all(n.document is doc for n in doc.findall())
     assert doc.astext() == text and "with emphasis" in text
     assert owner.rehome(doc) == 0  # nothing left to move
+
+
+def test_the_exercise_registry_keeps_its_nodes_without_their_pages():
+    # sphinx-exercise's registry held a solution's own node (its parents: the whole page,
+    # outputs and all) and an exercise's copy naming the page: the pickled environment
+    # carried every notebook. After detaching, an entry pickles alone, and what the
+    # post-transforms read (type, attributes, children, text) is unchanged.
+    from types import SimpleNamespace
+
+    from docutils import nodes
+    from docutils.utils import new_document
+
+    page = new_document("page.md")
+    page += nodes.paragraph("", "x" * 500_000)  # stands for a notebook's outputs
+    section = nodes.section()
+    page += section
+    solution = nodes.admonition("", nodes.title("", "Solution to"), nodes.paragraph("", "It is 3."))
+    solution["label"], solution["docname"] = "sol-1", "a"
+    section += solution
+    exercise = solution.deepcopy()  # sphinx-exercise registers a copy: no parent, but its
+    exercise._document = None       # children still name the page
+    assert exercise.children[0].document is page
+    other = nodes.paragraph("", "another page's")
+    env = SimpleNamespace(sphinx_exercise_registry={
+        "sol-1": {"type": "solution", "docname": "a", "node": solution},
+        "ex-1": {"type": "exercise", "docname": "a", "node": exercise},
+        "elsewhere": {"type": "exercise", "docname": "b", "node": other}})
+    before = {k: (type(v["node"]), v["node"].attributes, v["node"].astext())
+              for k, v in env.sphinx_exercise_registry.items()}
+    assert len(pickle.dumps(env)) > 500_000  # the page went with the registry
+    assert owner.detach_exercise_nodes(env, "a") == 2
+    assert len(pickle.dumps(env)) < 10_000
+    after = {k: (type(v["node"]), v["node"].attributes, v["node"].astext())
+             for k, v in env.sphinx_exercise_registry.items()}
+    assert after == before
+    assert env.sphinx_exercise_registry["elsewhere"]["node"] is other  # not this page's
+    assert solution.parent is section  # the page keeps its own node
+    assert owner.detach_exercise_nodes(env, "a") == 0
+    assert owner.detach_exercise_nodes(SimpleNamespace(), "a") == 0  # no sphinx-exercise
