@@ -72,6 +72,8 @@ _state = {}
 
 
 def _balanced_chunks(docnames, nproc, maxbatch=10, _inner=sphinx.util.parallel.make_chunks):
+    if _state.get("writing"):
+        return read_schedule.write_chunks(docnames)
     srcdir = _state.get("srcdir")
     if srcdir is None or nproc < 2:
         return _inner(docnames, nproc, maxbatch)
@@ -79,6 +81,24 @@ def _balanced_chunks(docnames, nproc, maxbatch=10, _inner=sphinx.util.parallel.m
 
 
 sphinx.builders.make_chunks = _balanced_chunks
+
+
+# The parallel write on every core, in small chunks. Sphinx's write keeps the main process
+# for resolving each doctree (post-transforms, references) and hands the documents to
+# jobs - 1 workers, which translate them to HTML: on 2 cores one worker, which was the
+# write's bottleneck (a cached rebuild at load 3: the main process resolved the 79
+# documents in 26 s, the worker wrote them in 40 s), and it waited for the first of three
+# chunks of 27 documents to be resolved before it began. Two workers beside the main
+# process, in chunks of a few documents, keep both cores busy from the start.
+def _write_parallel(self, docnames, nproc, _inner=sphinx.builders.Builder._write_parallel):
+    _state["writing"] = True
+    try:
+        return _inner(self, docnames, nproc=max(nproc, self.app.parallel))
+    finally:
+        _state["writing"] = False
+
+
+sphinx.builders.Builder._write_parallel = _write_parallel
 
 
 # The saved doctrees without the live environment (doctree_owner.py: each API page's

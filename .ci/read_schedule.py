@@ -31,6 +31,9 @@ SLOW_NOTEBOOKS = {
 }
 DEFAULT_NOTEBOOK_S = 8.0
 OTHERS_PER_CHUNK = 4
+#: documents per chunk of the parallel write (.ci/jb_build.py: each chunk is one forked
+#: worker; small chunks start the workers early and end them together)
+WRITE_PER_CHUNK = 4
 
 
 def recorded_times(outdir) -> dict:
@@ -76,3 +79,9 @@ def chunks(docnames, srcdir, recorded=None, nproc: int = 2) -> list:
     out = [[d] for d in notebooks] + [others[i:i + OTHERS_PER_CHUNK]
                                       for i in range(0, len(others), OTHERS_PER_CHUNK)]
     return out[:nproc] + out[nproc:][::-1]
+
+
+def write_chunks(docnames, per_chunk: int = WRITE_PER_CHUNK) -> list:
+    """The parallel write's chunks: the documents in their (sorted) order, a few each."""
+    docnames = list(docnames)
+    return [docnames[i:i + per_chunk] for i in range(0, len(docnames), per_chunk)]

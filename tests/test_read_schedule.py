@@ -84,3 +84,13 @@ def test_sphinx_starts_the_chunks_in_the_order_the_schedule_assumes(tmp_path):
     go.write_text("")
     tasks.join()
     assert log.read_text().split() == order
+
+
+def test_the_parallel_write_gets_small_chunks_in_document_order():
+    # jb_build.py writes on every core in chunks of a few documents (issue 23: one worker
+    # with three chunks of 27 was the write's bottleneck)
+    docs = [f"d{i:02d}" for i in range(79)]
+    out = rs.write_chunks(docs)
+    assert [d for chunk in out for d in chunk] == docs
+    assert max(map(len, out)) == rs.WRITE_PER_CHUNK and len(out) == -(-79 // rs.WRITE_PER_CHUNK)
+    assert rs.write_chunks([]) == []
