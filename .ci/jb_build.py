@@ -20,6 +20,7 @@ import sys
 # serves only the "iri" string format, which no notebook schema uses: go without it.
 sys.modules.setdefault("rfc3987_syntax", None)
 
+import doctree_owner  # noqa: E402  (beside this script)
 import jupyter_book.cli.main as jb_cli  # noqa: E402
 import jupyter_book.sphinx as jb_sphinx  # noqa: E402
 import read_schedule  # noqa: E402  (beside this script)
@@ -71,6 +72,8 @@ _state = {}
 
 
 def _balanced_chunks(docnames, nproc, maxbatch=10, _inner=sphinx.util.parallel.make_chunks):
+    if _state.get("writing"):
+        return read_schedule.write_chunks(docnames)
     srcdir = _state.get("srcdir")
     if srcdir is None or nproc < 2:
         return _inner(docnames, nproc, maxbatch)
@@ -78,6 +81,38 @@ def _balanced_chunks(docnames, nproc, maxbatch=10, _inner=sphinx.util.parallel.m
 
 
 sphinx.builders.make_chunks = _balanced_chunks
+
+
+# The parallel write on every core, in small chunks. Sphinx's write keeps the main process
+# for resolving each doctree (post-transforms, references) and hands the documents to
+# jobs - 1 workers, which translate them to HTML: on 2 cores one worker, which was the
+# write's bottleneck (a cached rebuild at load 3: the main process resolved the 79
+# documents in 26 s, the worker wrote them in 40 s), and it waited for the first of three
+# chunks of 27 documents to be resolved before it began. Two workers beside the main
+# process, in chunks of a few documents, keep both cores busy from the start.
+def _write_parallel(self, docnames, nproc, _inner=sphinx.builders.Builder._write_parallel):
+    _state["writing"] = True
+    try:
+        return _inner(self, docnames, nproc=max(nproc, self.app.parallel))
+    finally:
+        _state["writing"] = False
+
+
+sphinx.builders.Builder._write_parallel = _write_parallel
+
+
+# The saved doctrees without the live environment (doctree_owner.py: each API page's
+# doctree pickled the whole environment with it), and the environment without the pages
+# (sphinx-exercise's registry kept every notebook's doctree in it). A read document is
+# saved here, in the read's worker process, before its environment goes back to the main.
+def _write_doctree(self, docname, doctree, *a, _inner=sphinx.builders.Builder.write_doctree,
+                   **kw):
+    doctree_owner.rehome(doctree)
+    doctree_owner.detach_exercise_nodes(self.env, docname)
+    return _inner(self, docname, doctree, *a, **kw)
+
+
+sphinx.builders.Builder.write_doctree = _write_doctree
 
 
 # Where the build's time goes: after Sphinx's build, print the read phase (which executes
