@@ -272,3 +272,66 @@ def test_columns_are_judged_on_their_own():
         both.columns([0.5])
     with pytest.raises(ValueError, match="cols"):
         both.columns([2])
+
+
+def test_engine_results_own_their_arrays_read_only():
+    """The engines hand their fresh records over without a copy (RunResult._adopt), but a
+    result never aliases what the caller gave, every array is read-only, and a strided
+    record (a column of the engine's state) is copied to the layout it always had."""
+    T = 501
+    ref = np.tile(np.deg2rad([10.0, -20.0]), (T, 1))
+    runs = [simulate([THESIS_MOTOR] * 2, PID(Kp=5.0, Kd=0.1), ref, t_end=0.5),
+            simulate([THESIS_MOTOR] * 2, PID(Kp=5.0, Kd=0.1, u_limit=3.0), ref, t_end=0.5),
+            LinearPIDLoop([THESIS_MOTOR] * 2, 5.0, 0.0, 0.1).simulate(ref[0], t_end=0.5)]
+    for res in runs:
+        before = res.r.copy()
+        ref[:] = 1.0
+        assert np.array_equal(res.r, before) and not np.shares_memory(res.r, ref)
+        for name in ("t", "r", "theta", "omega", "i_a", "u", "e", "d"):
+            arr = getattr(res, name)
+            assert not arr.flags.writeable, name
+            assert arr.flags.c_contiguous or arr.flags.f_contiguous, name  # not strided
+        ref[:] = np.deg2rad([10.0, -20.0])
+    # the ordinary constructor still copies, contiguous or not
+    rec = np.zeros((3, 1))
+    res = RunResult(t=np.arange(3.0), r=rec, theta=rec, omega=rec, i_a=rec, u=rec, e=rec)
+    assert not any(np.shares_memory(getattr(res, k), rec) for k in ("r", "theta", "e"))
+    assert rec.flags.writeable
+
+
+def _mixed_record(rng, n, T=1201):
+    """Columns that settle, ring, grow, leave limits, with steps of reference and load."""
+    t = np.arange(T) * 1e-3
+    r = np.ones((T, n)) * rng.uniform(-1.0, 1.0, n)
+    d = np.zeros((T, n))
+    k = int(rng.integers(1, T))
+    if rng.random() < 0.5:
+        r[k:, int(rng.integers(n))] += 0.3
+    if rng.random() < 0.5:
+        d[int(rng.integers(1, T)):, int(rng.integers(n))] = 0.05
+    sigma = rng.choice([-2.0, 0.0, 4.0, 30.0], n) * rng.uniform(0.5, 1.5, n)
+    w = rng.uniform(5.0, 60.0, n)
+    amp = rng.uniform(0.001, 0.5, n)
+    theta = r - amp * np.exp(-sigma * t[:, None]) * np.cos(w * t[:, None])
+    return t, r, theta, d
+
+
+@settings(max_examples=30, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 40))
+def test_the_verdict_does_not_depend_on_the_scan_blocks(seed, n):
+    """run_verdict scans a record a block of rows at a time (a batch's (T, n) temporaries
+    are not made whole); any block size gives the verdict of one whole-record block."""
+    import lynxlab.engine.stability as stab
+
+    t, r, theta, d = _mixed_record(np.random.default_rng(seed), n)
+    lim = (np.full(n, -1.2), np.full(n, 1.2))
+    verdicts = []
+    for block in (1, 7 * n, 10**9):
+        saved = stab._BLOCK
+        stab._BLOCK = block
+        try:
+            verdicts.append((run_verdict(t, r, theta, d=d), run_verdict(t, r, theta),
+                             run_verdict(t, r, theta, d=d, limits=lim)))
+        finally:
+            stab._BLOCK = saved
+    assert verdicts[0] == verdicts[1] == verdicts[2]

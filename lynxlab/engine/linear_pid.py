@@ -249,8 +249,9 @@ class LinearPIDLoop:
         stable = last == N + 1
         reason = "" if stable else (f"diverged: |theta| > {DIVERGENCE_LIMIT_RAD:g} rad at "
                                     f"t={t[last - 1] + dt:.6g} s")
-        return RunResult(t=t[:last], r=R, theta=theta, omega=Z[:, :, 2], i_a=Z[:, :, 0], u=u,
-                         e=R - theta, stable=stable, reason=reason, d=D[:last], dt=dt)
+        return RunResult._adopt(t=t[:last], r=R, theta=theta, omega=Z[:, :, 2],
+                                i_a=Z[:, :, 0], u=u, e=R - theta, stable=stable,
+                                reason=reason, d=D[:last], dt=dt)
 
 
 def _doubling(A, c, z0, m_total):

@@ -431,9 +431,9 @@ def simulate(
             if out is not None:
                 Z, u = out
                 theta = Z[:, :, 1]
-                return RunResult(t=t, r=R, theta=theta, omega=Z[:, :, 2], i_a=Z[:, :, 0],
-                                 u=u, e=R - theta, extra={}, stable=True, reason="", d=D,
-                                 dt=dt, limits=limits)
+                return RunResult._adopt(t=t, r=R, theta=theta, omega=Z[:, :, 2],
+                                        i_a=Z[:, :, 0], u=u, e=R - theta, extra={},
+                                        stable=True, reason="", d=D, dt=dt, limits=limits)
 
     L2 = DIVERGENCE_LIMIT_RAD**2
     # the controller cannot corrupt the state or the record: a read-only reference
@@ -515,7 +515,7 @@ def simulate(
     ex = {key: val[sl] for key, val in extra.items()}
     if UFF is not None:
         ex["u_ff"] = UFF[sl]
-    return RunResult(
+    return RunResult._adopt(
         t=t[sl], r=R[sl], theta=theta, omega=X[sl, 2], i_a=X[sl, 0], u=X[sl, 3],
         e=R[sl] - theta, extra=ex, stable=stable, reason=reason, d=D[sl], dt=dt,
         limits=limits,

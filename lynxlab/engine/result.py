@@ -9,6 +9,7 @@ is frozen, plots itself through :mod:`lynxlab.viz.runs`, measures itself with
 
 from __future__ import annotations
 
+from contextvars import ContextVar
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -21,6 +22,20 @@ from .stability import StabilityVerdict, run_verdict
 __all__ = ["RunResult"]
 
 _ARRAYS = ("t", "r", "theta", "omega", "i_a", "u", "e", "d")
+
+#: True while :meth:`RunResult._adopt` builds a result: C-contiguous float64 arrays are
+#: then kept (made read-only) instead of copied -- the engine hands over records it made
+#: for the result and never touches again.
+_ADOPTING: ContextVar[bool] = ContextVar("_ADOPTING", default=False)
+
+
+def _own(value: np.ndarray, adopt: bool) -> np.ndarray:
+    """``value`` as the result's own array: a copy, or ``value`` itself when adopting a
+    C-contiguous float64 array (a strided view is copied: the copy's layout, C order, is
+    the one every reduction over the record has always seen)."""
+    if adopt and value.dtype == np.float64 and value.flags.c_contiguous:
+        return value
+    return np.array(value)
 
 
 @dataclass(frozen=True, eq=False)
@@ -104,13 +119,14 @@ class RunResult:
     completed: bool = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
+        adopt = _ADOPTING.get()
         for name in ("t", "theta", *(a for a in _ARRAYS if a not in ("t", "theta"))):
             value = getattr(self, name)
             if value is None:
                 if name != "d":
                     raise TypeError(f"RunResult.{name} must be an array, got None")
                 value = np.zeros_like(self.theta)
-            arr = np.array(as_real(f"RunResult.{name}", value))  # a copy: it owns its data
+            arr = _own(as_real(f"RunResult.{name}", value), adopt)  # it owns its data
             if name == "t":
                 if arr.ndim != 1:
                     raise ValueError(f"RunResult.t must be the sample times, shape (T,), got "
@@ -127,7 +143,7 @@ class RunResult:
             object.__setattr__(self, name, arr)
         extra = {}
         for key, value in dict(self.extra).items():
-            arr = np.array(as_real(f"RunResult.extra[{key!r}]", value))
+            arr = _own(as_real(f"RunResult.extra[{key!r}]", value), adopt)
             if arr.ndim < 1 or arr.shape[0] != self.t.size:
                 raise ValueError(f"RunResult.extra[{key!r}] must have one row per sample, "
                                  f"shape ({self.t.size}, ...), got shape {arr.shape}")
@@ -155,6 +171,32 @@ class RunResult:
         object.__setattr__(self, "reason", verdict.reason if not verdict.stable
                            else str(self.reason))
         object.__setattr__(self, "dt", float(self.dt))
+
+    @classmethod
+    def _adopt(cls, **fields) -> RunResult:
+        """The engines' constructor: the result takes over the arrays it is given.
+
+        For records an engine has just made and hands over (the reference, error, load and
+        time arrays of a run): the C-contiguous float64 ones are made read-only and kept,
+        not copied (a batch of 1000 columns x 3001 samples is 24 MB per array); any other
+        array is copied as by the ordinary constructor. The caller must hold no other
+        reference it writes through. Users build results with ``RunResult(...)``, which
+        copies everything.
+
+        Parameters
+        ----------
+        **fields
+            The fields of :class:`RunResult`.
+
+        Returns
+        -------
+        RunResult
+        """
+        token = _ADOPTING.set(True)
+        try:
+            return cls(**fields)
+        finally:
+            _ADOPTING.reset(token)
 
     # -- data: pickles and deep-copies (the read-only views are rebuilt on loading) --
     def __getstate__(self) -> dict:

@@ -109,13 +109,58 @@ def _who(j: int, n: int) -> str:
     return "the joint" if n == 1 else f"joint {j + 1}"
 
 
+#: Elements per block of rows when a record is scanned (a few hundred kB: the scan's
+#: temporaries stay in cache instead of being (T, n) arrays of a whole batch).
+_BLOCK = 1 << 15
+
+
+def _rows(a: np.ndarray) -> int:
+    """Rows of ``a`` per block of a scan."""
+    return max(1, _BLOCK // max(1, int(np.prod(a.shape[1:], dtype=np.int64))))
+
+
 def _segment_start(r: np.ndarray, d: np.ndarray | None) -> int:
-    """Index of the first sample after the last change of the reference or the load."""
-    changed = np.any(np.abs(np.diff(r, axis=0)) > 1e-12, axis=1)
-    if d is not None and d.shape == r.shape:
-        changed |= np.any(np.abs(np.diff(d, axis=0)) > 1e-12, axis=1)
-    idx = np.flatnonzero(changed)
-    return int(idx[-1]) + 1 if idx.size else 0
+    """Index of the first sample after the last change of the reference or the load.
+
+    Scanned backwards in blocks of rows: it stops at the last block holding a change.
+    """
+    if d is not None and d.shape != r.shape:
+        d = None
+    step = _rows(r)
+    hi = r.shape[0] - 1  # the changes between samples k and k + 1, k < hi
+    while hi > 0:
+        lo = max(0, hi - step)
+        changed = np.any(np.abs(np.diff(r[lo:hi + 1], axis=0)) > 1e-12, axis=1)
+        if d is not None:
+            changed |= np.any(np.abs(np.diff(d[lo:hi + 1], axis=0)) > 1e-12, axis=1)
+        idx = np.flatnonzero(changed)
+        if idx.size:
+            return lo + int(idx[-1]) + 1
+        hi = lo
+    return 0
+
+
+def _blocks(T: int, step: int):
+    """``slice`` objects covering rows ``0 .. T-1`` in blocks of ``step``."""
+    return (slice(k, min(T, k + step)) for k in range(0, T, step))
+
+
+def _all_finite(a: np.ndarray) -> bool:
+    """``np.all(np.isfinite(a))``, a block of rows at a time."""
+    if a.ndim < 2:
+        return bool(np.all(np.isfinite(a)))
+    return all(np.isfinite(a[b]).all() for b in _blocks(a.shape[0], _rows(a)))
+
+
+def _peak(r: np.ndarray, theta: np.ndarray, lo: int, hi: int) -> np.ndarray:
+    """``np.abs(r[lo:hi] - theta[lo:hi]).max(axis=0)`` (``r`` and ``theta`` of one shape),
+    a block of rows at a time (max is exact: the same numbers)."""
+    out = None
+    for b in _blocks(hi - lo, _rows(theta)):
+        sl = slice(lo + b.start, lo + b.stop)
+        m = np.abs(r[sl] - theta[sl]).max(axis=0)
+        out = m if out is None else np.maximum(out, m, out=out)
+    return out
 
 
 def _swings(x: np.ndarray, h: np.ndarray, cols: np.ndarray) -> np.ndarray:
@@ -174,14 +219,17 @@ def run_verdict(t, r, theta, *, d=None, limits=None, ran: bool = True,
     if not ran:
         return StabilityVerdict(False, "bounded", why or "the run was stopped early",
                                 tuple(range(n)))
-    if not (np.all(np.isfinite(theta)) and np.all(np.isfinite(r))):
+    if not (_all_finite(theta) and _all_finite(r)):
         return StabilityVerdict(False, "bounded", "the record holds NaN or inf",
                                 tuple(range(n)))
     fails = {}  # part -> (joints, reason of the first)
     if limits is not None:
         lo, hi = (np.broadcast_to(np.asarray(b, dtype=float), (n,)) for b in limits)
-        out = np.flatnonzero(np.any((theta < lo - LIMIT_TOL_RAD)
-                                    | (theta > hi + LIMIT_TOL_RAD), axis=0))
+        lo_t, hi_t = lo - LIMIT_TOL_RAD, hi + LIMIT_TOL_RAD
+        left = np.zeros(n, dtype=bool)
+        for b in _blocks(theta.shape[0], _rows(theta)):
+            left |= np.any((theta[b] < lo_t) | (theta[b] > hi_t), axis=0)
+        out = np.flatnonzero(left)
         if out.size:
             j = int(out[0])
             fails["limits"] = (out, (
@@ -195,16 +243,19 @@ def run_verdict(t, r, theta, *, d=None, limits=None, ran: bool = True,
     if T < 2 or n == 0 or third < 2 * MIN_WINDOW:
         note = "the final segment is too short to judge settling"
     else:
-        e = r - theta
         half = third // 2
-        A, B = e[T - 2 * half:T - half], e[T - half:]
+        w0 = T - 3 * half  # e = r - theta is needed in full over the last 3 halves only
+        same = r.shape == theta.shape
+        e = r[w0:] - theta[w0:] if same else (r - theta)[w0:]
+        A, B = e[half:2 * half], e[2 * half:]
         t_win = float(t[T - 2 * half])
-        step = np.max(np.abs(r - theta[0]), axis=0)
+        step = (_peak(r, np.broadcast_to(theta[0], r.shape), 0, T) if same
+                else np.max(np.abs(r - theta[0]), axis=0))
         band = np.maximum(BAND_FRACTION * step, BAND_FLOOR_RAD)
         a_A = 0.5 * (A.max(axis=0) - A.min(axis=0))
         a_B = 0.5 * (B.max(axis=0) - B.min(axis=0))
         persists = a_B >= DECAY_RATIO * a_A
-        swings = _swings(e[T - 2 * half:], 0.5 * a_B,
+        swings = _swings(e[half:], 0.5 * a_B,
                          np.flatnonzero(persists & (a_B > BAND_FLOOR_RAD)))
         cycling = persists & (swings >= MIN_SWINGS)
         osc = np.flatnonzero(cycling & (a_B > band))
@@ -222,8 +273,9 @@ def run_verdict(t, r, theta, *, d=None, limits=None, ran: bool = True,
             note = (f"{_who(j, n)} keeps a ripple of +-{np.degrees(a_B[j]):.3g} deg "
                     f"({100 * a_B[j] / max(step[j], 1e-300):.2g} % of its step, inside the "
                     f"{100 * BAND_FRACTION:g} % band)")
-        peak_pre = np.abs(e[s0:T - 2 * half]).max(axis=0)
-        peak_0 = np.abs(e[T - 3 * half:T - 2 * half]).max(axis=0)
+        peak_pre = (_peak(r, theta, s0, T - 2 * half) if same
+                    else np.abs((r - theta)[s0:T - 2 * half]).max(axis=0))
+        peak_0 = np.abs(e[:half]).max(axis=0)
         peak_A, peak_B = np.abs(A).max(axis=0), np.abs(B).max(axis=0)
         grow = np.flatnonzero((peak_B > band) & (peak_B > GROWTH_RATIO * peak_A)
                               & (peak_B > GROWTH_RATIO * peak_pre)
