@@ -21,20 +21,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import thesis
-from ..checks import real_scalar
+from ..checks import as_real, real_scalar
 from ..errors import UnreachableError
-from .dh import DHLink, DHRobot, dh_transform
-from .euler import rot_x, rot_z
+from .dh import DHLink, DHRobot
+from .lynx6_ik import LIMIT_SLACK, branch_candidates, check_poses, solve_poses, tool_poses, wrap
 from .numeric_ik import IKResult
 from .transforms import check_transform, pose_error
 
 __all__ = ["Lynx6", "LYNX6", "LYNX6_LIMITS_DEG", "LIMIT_SLACK", "UnreachableError",
            "check_transform", "pose_error"]
-
-#: Joint-limit slack of :meth:`Lynx6.ik`, rad: a solution this close to a limit (the
-#: closed form's precision near a stretched elbow is about 1e-8 rad) is moved onto the
-#: limit, the other plane joints re-solved, and kept if its FK still reproduces ``T``.
-LIMIT_SLACK = 1e-6
 
 #: Our joint limits, degrees, (qmin, qmax) per joint, with the reason for each.
 LYNX6_LIMITS_DEG = (
@@ -50,15 +45,12 @@ _JOINT_NAMES = ("q1 (base)", "q2 (shoulder)", "q3 (elbow)", "q4 (wrist)", "q5 (w
 _ALPHAS = (math.pi / 2, 0.0, 0.0, -math.pi / 2, 0.0)
 
 
-
-
-
-
-
-
-def _wrap(x):
-    """Angles mapped to (-pi, pi]."""
-    return -((-np.asarray(x) + math.pi) % (2.0 * math.pi) - math.pi)
+def _check_tol(tol) -> float:
+    """The IK acceptance tolerance, checked: > 0 and at most 0.1 (metres and radians)."""
+    tol = real_scalar("tol", tol, positive=True)
+    if tol > 0.1:
+        raise ValueError(f"tol must be at most 0.1 (metres and radians), got {tol!r}")
+    return tol
 
 
 def _table_links():
@@ -163,91 +155,6 @@ class Lynx6(DHRobot):
         return self.links[4].d
 
     # -- inverse kinematics ---------------------------------------------------------------
-    def _azimuths(self, T):
-        """Base angle theta1 of the arm plane (the other branch is theta1 + pi).
-
-        The plane must hold the horizontal part of the tool point and of the approach
-        axis. The tool point decides whenever it is off the base axis by more than about
-        a micrometre (so an unreachable orientation is reported as such, against the
-        plane through the tool point); on the axis the approach axis decides. Returns
-        ``(theta1, degenerate)`` with ``degenerate`` True when neither defines it.
-        """
-        p_h = T[:2, 3]
-        a_h = T[:2, 2]
-        eps = 1e-6  # metres: below this the approach axis takes over
-        S = np.outer(p_h, p_h) / eps**2 + np.outer(a_h, a_h)
-        w, V = np.linalg.eigh(S)
-        if w[-1] < 1e-24:  # tool on the base axis, pointing straight up or down
-            return 0.0, True
-        u = V[:, -1]
-        return math.atan2(u[1], u[0]), False
-
-    def _branches(self, T, tol):
-        """All (theta1..theta5) candidates from the algebra of Eqs. (A.16)-(A.28).
-
-        Returns (candidates, problems) where problems collects UnreachableErrors. The
-        arm-plane geometry of each candidate (wrist point ``(wx, wy)`` and ``theta_234``)
-        is kept in ``self``-free form by :meth:`_branches_geom`.
-        """
-        cands, problems, _ = self._branches_geom(T, tol)
-        return cands, problems
-
-    def _branches_geom(self, T, tol):
-        """:meth:`_branches` plus, per candidate, ``(wx, wy, phi)`` of its arm plane."""
-        a2, a3, a4, d5 = self.a2, self.a3, self.a4, self.d5
-        base, _ = self._azimuths(T)
-        cands, problems, geoms = [], [], []
-        for t1 in (base, base + math.pi):
-            A1 = dh_transform(t1, self.d1, 0.0, math.pi / 2)
-            M = np.linalg.solve(A1, T)  # [A_1]^-1 H_5 = A_2 A_3 A_4 A_5  (A.16)-(A.17)
-            off_rot = math.asin(min(1.0, abs(M[2, 2])))  # (A.20): must be 0
-            off_pos = abs(M[2, 3])  # (A.21): must be 0
-            if off_rot > tol or off_pos > tol:
-                extra = f" (and the tool point by {off_pos:.3g} m)" if off_pos > tol else ""
-                problems.append(
-                    UnreachableError(
-                        "orientation not achievable by a 5-DOF arm: the tool's approach axis "
-                        "z5 must lie in the vertical plane through the base axis and the tool "
-                        f"point; it leaves that plane by {off_rot:.3g} rad "
-                        f"({math.degrees(off_rot):.3g} deg){extra}",
-                        "orientation",
-                        off_rot if off_rot > tol else off_pos,
-                    )
-                )
-                continue
-            t5 = math.atan2(-M[2, 0], -M[2, 1])  # (A.18)-(A.19), (A.23)
-            phi = math.atan2(-M[0, 2], M[1, 2])  # theta_234 from the third column of (A.17)
-            wx = M[0, 3] - a4 * math.cos(phi) + d5 * math.sin(phi)
-            wy = M[1, 3] - a4 * math.sin(phi) - d5 * math.cos(phi)
-            r = math.hypot(wx, wy)  # distance shoulder -> wrist (frame 3 origin... o_3)
-            outer, inner = a2 + a3, abs(a2 - a3)
-            if r > outer + tol or r < inner - tol:
-                by = r - outer if r > outer else inner - r
-                where = "too far from" if r > outer else "too close to"
-                problems.append(
-                    UnreachableError(
-                        f"target out of reach by {by:.4g} m: with this tool orientation the "
-                        f"wrist point o3 is {r:.4g} m from the shoulder, {where} the "
-                        f"[{inner:.4g}, {outer:.4g}] m the upper arm and forearm can span",
-                        "reach",
-                        by,
-                    )
-                )
-                continue
-            # (A.27)-(A.28): planar two-link arm, cos(theta3) by the law of cosines
-            s3sq = max(0.0, (outer**2 - r**2) * (r**2 - inner**2)) / (2 * a2 * a3) ** 2
-            c3 = min(1.0, max(-1.0, (r**2 - a2**2 - a3**2) / (2 * a2 * a3)))
-            s3 = math.sqrt(s3sq)
-            for sign in (1.0, -1.0):
-                t3 = math.atan2(sign * s3, c3)
-                t2 = math.atan2(wy, wx) - math.atan2(a3 * math.sin(t3), a2 + a3 * math.cos(t3))
-                t4 = phi - t2 - t3  # (A.26): theta_4 = theta_234 - theta_2 - theta_3
-                cands.append((t1, t2, t3, t4, t5))
-                geoms.append((wx, wy, phi))
-                if s3 == 0.0:
-                    break
-        return cands, problems, geoms
-
     def _onto_limit(self, theta, j, value, geom):
         """Candidate ``theta`` with joint ``j`` set to ``value`` and the others re-solved.
 
@@ -311,14 +218,12 @@ class Lynx6(DHRobot):
         """
         T = check_transform(T)
 
-        tol = real_scalar("tol", tol, positive=True)
-        if tol > 0.1:
-            raise ValueError(f"tol must be at most 0.1 (metres and radians), got {tol!r}")
-        cands, problems = self._branches(T, tol)
-        if not cands:
-            raise problems[0]
+        tol = _check_tol(tol)
+        theta, _, _, problem = branch_candidates(self, T[None], tol)
+        if not len(theta):
+            raise problem(0)
         offsets = np.array([lk.offset for lk in self.links])
-        return _wrap(np.array(cands) - offsets)
+        return wrap(theta - offsets)
 
     def ik(self, T, *, tol: float = 1e-9, q_ref=None) -> IKResult:
         """Every joint solution within the limits whose FK reproduces ``T``.
@@ -358,115 +263,73 @@ class Lynx6(DHRobot):
         Raises
         ------
         UnreachableError
-            With ``reason`` ``"orientation"``, ``"reach"`` or ``"limits"``.
+            With ``reason`` ``"orientation"``, ``"reach"``, ``"limits"`` or ``"tolerance"``.
         ValueError
-            If ``T`` is not a rigid 4x4 transform.
+            If ``T`` is not a rigid 4x4 transform, ``tol`` is out of range or ``q_ref``
+            is not one joint vector.
         """
         T = check_transform(T)
 
-        tol = real_scalar("tol", tol, positive=True)
-        if tol > 0.1:
-            raise ValueError(f"tol must be at most 0.1 (metres and radians), got {tol!r}")
-        cands, problems, geoms = self._branches_geom(T, tol)
-        if not cands:
-            raise problems[0]
-        offsets = np.array([lk.offset for lk in self.links])
-        lo, hi = self.qlim
-        # a joint this close to a limit counts as on it (the solver's own precision near
-        # a stretched elbow is ~1e-8 rad); the FK check below still decides
-        slack = max(tol, LIMIT_SLACK)
-        sols, moved = [], []
-        worst = None  # (excess, joint name, value) of the best candidate outside limits
-        for theta, geom in zip(cands, geoms, strict=True):
-            q = _wrap(np.array(theta) - offsets)
-            # every 2*pi copy of each joint inside [lo - slack, hi + slack]
-            choices = []
-            for j in range(self.n):
-                ks = np.arange(math.ceil((lo[j] - slack - q[j]) / (2 * math.pi)),
-                               math.floor((hi[j] + slack - q[j]) / (2 * math.pi)) + 1)
-                copies = q[j] + 2 * math.pi * ks
-                if len(copies) > 1 and hi[j] - lo[j] <= 2 * math.pi + 2 * slack:
-                    # a range of one turn holds two copies only at its two ends, which are
-                    # the same physical angle: keep the one nearest the wrapped value
-                    copies = copies[np.argsort(np.abs(copies - q[j]))[:1]]
-                choices.append(copies)
-            if all(len(c) for c in choices):
-                grids = np.meshgrid(*choices, indexing="ij")
-                for qq in np.stack([g.ravel() for g in grids], axis=-1):
-                    excess = np.maximum(np.maximum(lo - qq, qq - hi), 0.0)
-                    plane = [j for j in (1, 2, 3) if excess[j] > 0]
-                    if plane:
-                        # onto the limit, re-solving the other plane joints (the joint
-                        # furthest out first); clipping alone would move the pose by
-                        # first-order terms
-                        j = max(plane, key=lambda i: excess[i])
-                        th = self._onto_limit(tuple(qq + offsets), j,
-                                              float(np.clip(qq[j], lo[j], hi[j]))
-                                              + offsets[j], geom)
-                        qq = np.array(th) - offsets
-                    if excess.max() > tol:
-                        moved.append((len(sols), float(excess.max()), int(np.argmax(excess)),
-                                      q))
-                    sols.append(np.clip(qq, lo, hi))
-            else:
-                # how far each joint is outside its range, at its best 2*pi copy
-                excess = np.array([
-                    min(max(lo[j] - (q[j] + k), (q[j] + k) - hi[j], 0.0)
-                        for k in (-2 * math.pi, 0.0, 2 * math.pi))
-                    for j in range(self.n)
-                ])
-                j = int(np.argmax(excess))
-                if worst is None or excess.sum() < worst[0]:
-                    worst = (excess.sum(), j, q, excess[j])
-        best_gap = None
-        if sols:
-            S = np.array(sols)
-            dp, dr = pose_error(self.fk(S), T)
-            ok = (dp <= tol) & (dr <= tol)
-            plain = np.ones(len(S), bool)
-            for i, exc, j, q_c in moved:
-                plain[i] = False
-                if not ok[i] and (worst is None or exc < worst[0]):
-                    worst = (exc, j, q_c, exc)  # beyond a limit by less than the slack
-            if plain.any():
-                best_gap = (float(dp[plain].min()), float(dr[plain].min()))
-            S = S[ok]
-            if len(S):
-                keep = [0]
-                for i in range(1, len(S)):
-                    if np.abs(S[keep] - S[i]).max(axis=1).min() > 1e-9:
-                        keep.append(i)
-                S = S[keep]
-                if q_ref is not None:
-                    qr = self.check_q(q_ref)
-                    S = S[np.argsort(np.abs(_wrap(S - qr)).sum(axis=1), kind="stable")]
-                dp0, dr0 = (float(v) for v in pose_error(self.fk(S[0]), T))
-                return IKResult(q=S[0], converged=True, residual=math.hypot(dp0, dr0),
-                                position_error=dp0, rotation_error=dr0, iterations=0,
-                                reason=f"closed form (Appendix A): {len(S)} solution(s) "
-                                       "inside the joint limits", solutions=S)
-        if worst is not None and best_gap is None:
-            _, j, q_best, exc = worst
-            lk = self.links[j]
-            others = [v for v in self.limit_violations(q_best) if not v.startswith(
-                self.joint_names[j] + " ")]
-            more = f"; it also needs {', '.join(others)}" if others else ""
-            raise UnreachableError(
-                f"pose reachable only outside the joint limits: the nearest solution needs "
-                f"{self.joint_names[j]} = {math.degrees(q_best[j]):.3f} deg, outside "
-                f"[{math.degrees(lk.qmin):.1f}, {math.degrees(lk.qmax):.1f}] deg "
-                f"(by {math.degrees(exc):.3g} deg){more}",
-                "limits",
-                float(exc),
-                self.joint_names[j],
-            )
-        dp, dr = best_gap if best_gap is not None else (float("nan"), float("nan"))
-        raise UnreachableError(
-            f"no joint solution reproduces T within tol = {tol:g}: the closest is off by "
-            f"{dp:.3g} m and {dr:.3g} rad (T may be slightly non-rigid; pass a larger tol)",
-            "tolerance",
-            max(dp, dr),
-        )
+        res = solve_poses(self, T[None], tol, self._check_q_ref(q_ref))[0]
+        if isinstance(res, UnreachableError):
+            raise res
+        return res
+
+    def ik_many(self, Ts, *, tol: float = 1e-9, q_ref=None, errors: str = "raise") -> list:
+        """:meth:`ik` of a stack of poses at once: the same answers, bit for bit, in order.
+
+        One vectorised pass over all poses (the branches, the joint limits and the FK
+        check), so a grid of poses costs a fraction of one :meth:`ik` call per pose;
+        ``ik_many(Ts)[i]`` equals ``ik(Ts[i])`` exactly (same solutions, same order,
+        same errors).
+
+        Parameters
+        ----------
+        Ts : array_like, shape (N, 4, 4)
+            Desired tool poses ``H_5^0`` in the base frame (m).
+        tol : float
+            Acceptance tolerance, metres and radians.
+        q_ref : array_like, shape (5,) or (N, 5), optional
+            One reference for all poses or one per pose: solutions are sorted by wrapped
+            distance to it (nearest first).
+        errors : {"raise", "return"}
+            ``"raise"``: the first unreachable pose raises its :class:`UnreachableError`;
+            ``"return"``: the error takes that pose's place in the list.
+
+        Returns
+        -------
+        list of IKResult (or UnreachableError with ``errors="return"``)
+            One per pose, in order.
+
+        Raises
+        ------
+        UnreachableError
+            With ``errors="raise"``, for the first pose without a solution.
+        TypeError
+            If ``Ts`` or ``q_ref`` is not numeric.
+        ValueError
+            If a pose is not a rigid transform (the message names ``Ts[i]``), or ``tol``,
+            ``q_ref`` or ``errors`` is not allowed.
+        """
+        if errors not in ("raise", "return"):
+            raise ValueError(f"errors must be 'raise' or 'return', got {errors!r}")
+        Ts = check_poses(Ts)
+        out = solve_poses(self, Ts, _check_tol(tol), self._check_q_ref(q_ref, len(Ts)))
+        if errors == "raise":
+            for res in out:
+                if isinstance(res, UnreachableError):
+                    raise res
+        return out
+
+    def _check_q_ref(self, q_ref, n=None):
+        """``q_ref`` checked: None, shape (5,), or (n, 5) when ``n`` poses are solved."""
+        if q_ref is None:
+            return None
+        qr = self.check_q(q_ref)
+        if qr.shape != (self.n,) and (n is None or qr.shape != (n, self.n)):
+            many = "" if n is None else f" or ({n}, {self.n}), one per pose"
+            raise ValueError(f"q_ref must have shape ({self.n},){many}, got shape {qr.shape}")
+        return qr
 
     def tool_pose(self, p, pitch: float, roll: float) -> np.ndarray:
         """The pose with tool point ``p``, wrist angle ``pitch`` and roll ``roll``.
@@ -508,13 +371,48 @@ class Lynx6(DHRobot):
             raise ValueError(f"p must be finite, got {p!r}")
         pitch = real_scalar("pitch", pitch, unit="rad")
         roll = real_scalar("roll", roll, unit="rad")
-        t1 = math.atan2(p[1], p[0]) if math.hypot(p[0], p[1]) > 0 else 0.0
-        A1 = dh_transform(t1, self.d1, 0.0, math.pi / 2)
-        H1 = np.eye(4)
-        H1[:3, :3] = rot_z(float(pitch)) @ rot_x(-math.pi / 2) @ rot_z(float(roll))
-        H1[:3, 3] = np.linalg.solve(A1, np.append(p, 1.0))[:3]
-        H1[2, 3] = 0.0  # exactly in the arm plane (rounding only)
-        return A1 @ H1
+        return tool_poses(self, p[None], np.array([pitch]), np.array([roll]))[0]
+
+    def tool_poses(self, P, pitch, roll) -> np.ndarray:
+        """:meth:`tool_pose` of many points at once: the same poses, bit for bit.
+
+        Parameters
+        ----------
+        P : array_like, shape (N, 3)
+            Tool points in the base frame, m.
+        pitch : float or array_like, shape (N,)
+            Wrist angle(s) ``theta234``, rad.
+        roll : float or array_like, shape (N,)
+            Wrist rotation(s) ``theta5``, rad.
+
+        Returns
+        -------
+        numpy.ndarray, shape (N, 4, 4)
+
+        Raises
+        ------
+        TypeError
+            If an argument is not numeric.
+        ValueError
+            If ``P`` is not an (N, 3) array, ``pitch`` or ``roll`` neither a number nor
+            one per point, or a value is not finite.
+        """
+        P = as_real("P", P, "a numeric (N, 3) array of tool points in metres")
+        if P.ndim != 2 or P.shape[1] != 3:
+            raise ValueError(f"P must be an (N, 3) array of tool points (x, y, z) in metres, "
+                             f"got shape {P.shape}")
+        if not np.all(np.isfinite(P)):
+            raise ValueError("P must be finite (it holds NaN or inf)")
+        angles = []
+        for name, v in (("pitch", pitch), ("roll", roll)):
+            v = as_real(name, v, "a number or one number per point, in rad")
+            if v.shape not in ((), (len(P),)):
+                raise ValueError(f"{name} must be a number or one per point, shape "
+                                 f"({len(P)},), got shape {v.shape}")
+            if not np.all(np.isfinite(v)):
+                raise ValueError(f"{name} must be finite (it holds NaN or inf)")
+            angles.append(np.broadcast_to(v, (len(P),)))
+        return tool_poses(self, P, *angles)
 
     def ik_position(self, p, pitch: float, roll: float = 0.0, **kw) -> IKResult:
         """IK from a tool point, a wrist pitch and a roll: ``ik(tool_pose(p, pitch, roll))``.
@@ -539,6 +437,28 @@ class Lynx6(DHRobot):
             The solutions, rad (as :meth:`ik`).
         """
         return self.ik(self.tool_pose(p, pitch, roll), **kw)
+
+    def ik_position_many(self, P, pitch, roll=0.0, **kw) -> list:
+        """:meth:`ik_position` of many points at once: ``ik_many(tool_poses(P, pitch, roll))``.
+
+        Parameters
+        ----------
+        P : array_like, shape (N, 3)
+            Tool points in the base frame, m.
+        pitch : float or array_like, shape (N,)
+            Wrist angle(s) ``theta234``, rad.
+        roll : float or array_like, shape (N,)
+            Wrist rotation(s) ``theta5``, rad.
+        **kw
+            Passed to :meth:`ik_many` (``tol``, ``q_ref``, ``errors``); an unknown name
+            raises TypeError.
+
+        Returns
+        -------
+        list
+            As :meth:`ik_many`.
+        """
+        return self.ik_many(self.tool_poses(P, pitch, roll), **kw)
 
     def __repr__(self) -> str:
         return f"Lynx6(a2={self.a2}, a3={self.a3}, a4={self.a4}, d1={self.d1}, d5={self.d5})"
