@@ -295,7 +295,7 @@ def solve_poses(robot, Ts, tol: float, q_ref=None) -> list:
     out_sum = out_ex.sum(axis=1)
     c_start = np.searchsorted(owner, np.arange(len(Ts) + 1))
     r_start = np.concatenate([[0], np.cumsum(per)])
-    results, firsts = [], []
+    results = []
     for n in range(len(Ts)):
         ca, cb = c_start[n], c_start[n + 1]
         if ca == cb:
@@ -316,29 +316,27 @@ def solve_poses(robot, Ts, tol: float, q_ref=None) -> list:
             plain = ~moved[ra:rb]
             if plain.any():
                 best_gap = (float(dp[ra:rb][plain].min()), float(dr[ra:rb][plain].min()))
-            S = sols[ra:rb][ok[ra:rb]]
-            if len(S):
+            rows = np.flatnonzero(ok[ra:rb]) + ra
+            if len(rows):
+                S = sols[rows]
                 keep = [0]
                 for i in range(1, len(S)):
                     if np.abs(S[keep] - S[i]).max(axis=1).min() > 1e-9:
                         keep.append(i)
-                S = S[keep]
+                S, rows = S[keep], rows[keep]
                 if q_ref is not None:
                     qr = q_ref if q_ref.ndim == 1 else q_ref[n]
-                    S = S[np.argsort(np.abs(wrap(S - qr)).sum(axis=1), kind="stable")]
-                results.append(S)
-                firsts.append(n)
+                    order = np.argsort(np.abs(wrap(S - qr)).sum(axis=1), kind="stable")
+                    S, rows = S[order], rows[order]
+                # the FK check's errors of the first row are its pose errors
+                p0, r0 = float(dp[rows[0]]), float(dr[rows[0]])
+                results.append(IKResult(q=S[0], converged=True, residual=math.hypot(p0, r0),
+                                        position_error=p0, rotation_error=r0, iterations=0,
+                                        reason=f"closed form (Appendix A): {len(S)} "
+                                               "solution(s) inside the joint limits",
+                                        solutions=S))
                 continue
         results.append(_no_solution(robot, worst, best_gap, tol))
-    if firsts:
-        q0 = np.array([results[n][0] for n in firsts])
-        dp0, dr0 = pose_error(robot.fk(q0), Ts[firsts])
-        for n, p0, r0 in zip(firsts, dp0.tolist(), dr0.tolist(), strict=True):
-            S = results[n]
-            results[n] = IKResult(q=S[0], converged=True, residual=math.hypot(p0, r0),
-                                  position_error=p0, rotation_error=r0, iterations=0,
-                                  reason=f"closed form (Appendix A): {len(S)} solution(s) "
-                                         "inside the joint limits", solutions=S)
     return results
 
 
