@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lynxlab import thesis
 from lynxlab.fuzzy import FuzzyController, thesis_flc
@@ -133,3 +135,59 @@ def test_flc_copies_its_scaling_arrays_and_rejects_misshaped_signals():
     with pytest.raises(ValueError, match="finite"):
         c.step(np.array([np.inf, 0.0]), np.zeros(2), 1e-3)
     assert np.all(np.isfinite(c.step(np.ones(2), np.zeros(2), 1e-3)))
+
+
+_SYSTEMS = {}
+
+
+def _one_joint_pair(defuzz, overlap, implication, **kw):
+    key = (defuzz, overlap, implication)
+    if key not in _SYSTEMS:
+        _SYSTEMS[key] = thesis_flc_system(defuzz=defuzz, overlap=overlap,
+                                          implication=implication)
+    return [FuzzyController(_SYSTEMS[key], **kw) for _ in range(2)]
+
+
+@settings(max_examples=40, deadline=None)
+@given(defuzz=st.sampled_from(["centroid", "bisector", "mom", "som", "lom"]),
+       overlap=st.sampled_from([1.0, 0.8, 1.3]), implication=st.sampled_from(["min", "prod"]),
+       no_fire=st.sampled_from(["system", "hold"]),
+       u_limit=st.sampled_from([None, 2.0, 40.0]),
+       k_u=st.floats(0.05, 2.0), dt=st.sampled_from([1e-3, 2.5e-4, 0.02]),
+       samples=st.lists(st.tuples(st.floats(-4.0, 4.0), st.floats(-4.0, 4.0)),
+                        min_size=1, max_size=25))
+def test_one_joint_float_path_is_the_array_path_bit_for_bit(defuzz, overlap, implication,
+                                                            no_fire, u_limit, k_u, dt, samples):
+    # one joint with (1,)-arrays runs on Python floats (FuzzyController._step1); a list
+    # input takes the array path (_infer): voltages, signs of zero and telemetry identical
+    a, b = _one_joint_pair(defuzz, overlap, implication, k_u=k_u, no_fire=no_fire,
+                           u_limit=u_limit)
+    assert a._one is not None
+    for r, y in samples + [(1e9, 0.0), (0.0, 0.0), (0.3, 0.3 + 1e-9)]:
+        ua = a.step(np.array([r]), np.array([y]), dt)
+        ub = b.step([r], [y], dt)
+        assert a._tele1 is not None and b._tele1 is None  # each went its own way
+        assert type(ua) is np.ndarray and ua.shape == (1,) and ua.dtype == np.float64
+        np.testing.assert_array_equal(ua, ub)
+        assert np.signbit(ua) == np.signbit(ub)
+        ta, tb = a.telemetry(), b.telemetry()
+        assert ta.keys() == tb.keys()
+        for k in ta:
+            assert ta[k].shape == tb[k].shape == (1,) and ta[k].dtype == tb[k].dtype
+            np.testing.assert_array_equal(ta[k], tb[k])
+
+
+def test_one_joint_float_path_rejects_what_the_array_path_rejects():
+    c = thesis_flc(overlap=1.3)
+    c.reset(1)
+    c.step(np.array([0.1]), np.zeros(1), 1e-3)
+    with pytest.raises(ValueError, match="r"):
+        c.step(np.array([np.nan]), np.zeros(1), 1e-3)
+    with pytest.raises(ValueError, match="y"):
+        c.step(np.zeros(1), np.array([np.inf]), 1e-3)
+    with pytest.raises(ValueError, match="dt"):
+        c.step(np.zeros(1), np.zeros(1), 0.0)
+    big = thesis_flc(k_u=1e307)
+    big.reset(1)
+    with pytest.raises(ValueError, match="k_u"):
+        big.step(np.array([1.0]), np.zeros(1), 1e-3)

@@ -195,6 +195,17 @@ class FuzzyController:
         self._e_prev = None
         self._u_prev = np.zeros(n)
         self._tele = {k: np.zeros(n) for k in ("E", "dE", "U", "fired")}
+        self._tele1 = None  # the last one-joint sample's (E, dE, U, fired), as floats
+        # one joint on the exact fast path, this class's own inference: step() runs on
+        # Python floats (_step1), the same operations as the array path, bit for bit
+        self._one = None
+        cls = type(self)
+        if (n == 1 and self.fast and cls.fuzzy_output is FuzzyController.fuzzy_output
+                and cls._infer is FuzzyController._infer):
+            eng = self._engine
+            point = eng.eval2_fired if getattr(eng, "_k2", None) is not None else None
+            self._one = (self.k_e.item(), self.k_de.item(), self.k_u.item(), point,
+                         eng.eval_point_fired)
 
     def fuzzy_output(self, E, DE):
         """Crisp ``U`` and "some rule fired" for scaled inputs ``E``, ``DE``."""
@@ -243,12 +254,57 @@ class FuzzyController:
         self._e_prev = e.copy()
         E, DE = self.k_e * e, self.k_de * de
         U, fired = self.fuzzy_output(E, DE)
-        t = self._tele
-        t["E"], t["dE"], t["U"], t["fired"] = E, DE, U, fired.astype(float)
+        self._tele = {"E": E, "dE": DE, "U": U, "fired": fired.astype(float)}
+        self._tele1 = None
         return U, fired, dt
+
+    def _step1(self, r, y, dt):
+        """:meth:`step` of one joint in Python floats, or None (then the array path runs).
+
+        The same operations in the same order as :meth:`_infer` and :meth:`step` on
+        (1,)-arrays (numpy's float64 arithmetic is Python's), without their ~20 us of
+        array calls per sample; anything the array path would check or reject (a NaN, a
+        bad ``dt``, another shape or type) is left to it.
+        """
+        if not (type(r) is np.ndarray and type(y) is np.ndarray and type(dt) is float
+                and r.shape == y.shape == (1,) and r.dtype == y.dtype == np.float64
+                and 0.0 < dt < math.inf):
+            return None
+        e = r.item() - y.item()
+        if e - e != 0.0:  # not finite: the array path raises
+            return None
+        k_e, k_de, k_u, point, point_any = self._one
+        prev = self._e_prev
+        if prev is None:
+            de = 0.0
+        else:
+            de = (e - (prev if type(prev) is float else prev.item())) / dt
+        self._e_prev = e
+        E, DE = k_e * e, k_de * de
+        if point is not None:
+            U, fired = point(E, DE)
+        else:
+            (U,), (fired,) = point_any(E, DE)
+        U = float(U)
+        self._tele1 = (E, DE, U, fired)
+        u = k_u * U
+        if not math.isfinite(u):
+            raise ValueError(f"k_u = {self.k_u} is too large: the voltage k_u * U overflows")
+        if self.no_fire == "hold" and not fired:
+            u = self._u_prev.item()
+        if self.u_limit is not None:
+            lim = self.u_limit
+            u = -lim if u < -lim else (lim if u > lim else u)
+        out = np.array([u])
+        self._u_prev = out
+        return out
 
     def step(self, r, y, dt):
         """One sample: reference ``r`` and angle ``y`` in rad (n,), ``dt`` in s -> volts (n,)."""
+        if self._one is not None:
+            u = self._step1(r, y, dt)
+            if u is not None:
+                return u
         U, fired, _ = self._infer(r, y, dt)
         u = self.k_u * U
         if not np.isfinite(u).all():
@@ -282,6 +338,9 @@ class FuzzyController:
 
         The arrays are the step's own (each step makes new ones; none is changed later).
         """
+        if self._tele1 is not None:  # a one-joint sample (_step1) keeps floats
+            return {k: np.array([float(v)]) for k, v in zip(("E", "dE", "U", "fired"),
+                                                            self._tele1, strict=True)}
         return dict(self._tele)
 
     def surface(self, E, DE):
