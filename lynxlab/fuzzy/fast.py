@@ -956,10 +956,12 @@ class FastMamdani:
             du = x1 - x0
             if len(lines) == 1:
                 y0, y1 = lines[0]
-                A += 0.5 * du * (y0 + y1)
-                M += du / 6.0 * (y0 * (2.0 * x0 + x1) + y1 * (x0 + 2.0 * x1))
-                if bisector:
-                    pieces.append((x0, du, y0, y1))
+                area = 0.5 * du * (y0 + y1)
+                A += area
+                if bisector:  # the bisector needs the pieces, not the moment
+                    pieces.append((area, x0, du, y0, y1))
+                else:
+                    M += du / 6.0 * (y0 * (2.0 * x0 + x1) + y1 * (x0 + 2.0 * x1))
                 continue
             # upper envelope of the lines on (x0, x1), in the fraction f of the interval:
             # start on the highest line at x0 (the one ending higher on a tie), and move to
@@ -979,10 +981,12 @@ class FastMamdani:
                 yg = c0 + (c1 - c0) * g
                 u0, u1 = x0 + f * du, x0 + g * du
                 h = u1 - u0
-                A += 0.5 * h * (yf + yg)
-                M += h / 6.0 * (yf * (2.0 * u0 + u1) + yg * (u0 + 2.0 * u1))
+                area = 0.5 * h * (yf + yg)
+                A += area
                 if bisector:
-                    pieces.append((u0, h, yf, yg))
+                    pieces.append((area, u0, h, yf, yg))
+                else:
+                    M += h / 6.0 * (yf * (2.0 * u0 + u1) + yg * (u0 + 2.0 * u1))
                 if best is None:
                     break
                 cur, f, yf = best, g, yg
@@ -991,15 +995,14 @@ class FastMamdani:
         if not bisector:
             return M / A
         half, before = 0.5 * A, 0.0
-        for u0, du, y0, y1 in pieces:
-            area = 0.5 * du * (y0 + y1)
+        for area, u0, du, y0, y1 in pieces:  # each piece's area as it was summed into A
             if before + area >= half and area > 0.0:
                 sub = half - before  # = y0 d + slope d^2 / 2, solved without cancellation
                 slope = (y1 - y0) / du
                 root = math.sqrt(max(y0 * y0 + 2.0 * slope * sub, 0.0))
                 return u0 + 2.0 * sub / (y0 + root)
             before += area
-        return pieces[-1][0] + pieces[-1][1]  # rounding left the half past the last piece
+        return pieces[-1][1] + pieces[-1][2]  # rounding left the half past the last piece
 
     @staticmethod
     def _maximum_exact(terms, strengths, lo, hi, implication_min, method, no_fire):
