@@ -127,7 +127,10 @@ def centroid(x, mfx, empty=None):
     >>> print(f"{float(centroid(x, trimf(x, 0.0, 0.15, 0.4))):.4f}")
     0.1833
     """
-    x, mfx = _prep(x, mfx)
+    return _centroid(*_prep(x, mfx), empty)
+
+
+def _centroid(x, mfx, empty):
     if x.size == 1:
         return _single_point(x, mfx, empty, "centroid")
     area, moment = segment_moments(x, mfx)
@@ -163,7 +166,10 @@ def bisector(x, mfx, empty=None):
         For a bad universe (not 1-D, unsorted, not finite), memberships that are NaN or
         negative, or an empty set with ``empty=None``.
     """
-    x, mfx = _prep(x, mfx)
+    return _bisector(*_prep(x, mfx), empty)
+
+
+def _bisector(x, mfx, empty):
     if x.size == 1:
         return _single_point(x, mfx, empty, "bisector")
     area, _ = segment_moments(x, mfx)
@@ -172,12 +178,16 @@ def bisector(x, mfx, empty=None):
     ok = A > 0
     half = 0.5 * A
     k = np.argmax(cum >= half[..., None], axis=-1)  # first segment reaching half
-    prev = np.take_along_axis(cum, np.maximum(k - 1, 0)[..., None], -1)[..., 0]
-    before = np.where(k > 0, prev, 0.0)
+    # gathers along the last axis by flat index (what take_along_axis does, without its
+    # per-call index building)
+    n = x.size
+    base = np.arange(0, k.size * n, n).reshape(k.shape)
+    before = np.where(k > 0, cum.reshape(-1)[base - base // n + np.maximum(k - 1, 0)], 0.0)
     sub = half - before
     x0, dx = x[:-1][k], np.diff(x)[k]
-    y0 = np.take_along_axis(mfx, k[..., None], -1)[..., 0]
-    y1 = np.take_along_axis(mfx, (k + 1)[..., None], -1)[..., 0]
+    flat_mfx = mfx.reshape(-1)
+    y0 = flat_mfx[base + k]
+    y1 = flat_mfx[base + k + 1]
     m = (y1 - y0) / dx
     flat = np.abs(m) < 1e-300
     root = np.sqrt(np.maximum(y0 * y0 + 2.0 * m * sub, 0.0))
@@ -218,8 +228,11 @@ def mom(x, mfx, empty=None):
         For a bad universe (not 1-D, unsorted, not finite), memberships that are NaN or
         negative, or an empty set with ``empty=None``.
     """
-    x, mfx = _prep(x, mfx)
-    mask, ok = _max_mask(mfx)
+    return _mom(*_prep(x, mfx), empty)
+
+
+def _mom(x, mfx, empty, max_mask=None):
+    mask, ok = _max_mask(mfx) if max_mask is None else max_mask
     val = (mask * x).sum(-1) / mask.sum(-1)
     return _fill(val, empty, ok, "mom")
 
@@ -250,8 +263,11 @@ def som(x, mfx, empty=None):
         For a bad universe (not 1-D, unsorted, not finite), memberships that are NaN or
         negative, or an empty set with ``empty=None``.
     """
-    x, mfx = _prep(x, mfx)
-    mask, ok = _max_mask(mfx)
+    return _som(*_prep(x, mfx), empty)
+
+
+def _som(x, mfx, empty, max_mask=None):
+    mask, ok = _max_mask(mfx) if max_mask is None else max_mask
     return _fill(np.where(mask, x, np.inf).min(-1), empty, ok, "som")
 
 
@@ -281,14 +297,20 @@ def lom(x, mfx, empty=None):
         For a bad universe (not 1-D, unsorted, not finite), memberships that are NaN or
         negative, or an empty set with ``empty=None``.
     """
-    x, mfx = _prep(x, mfx)
-    mask, ok = _max_mask(mfx)
+    return _lom(*_prep(x, mfx), empty)
+
+
+def _lom(x, mfx, empty, max_mask=None):
+    mask, ok = _max_mask(mfx) if max_mask is None else max_mask
     return _fill(np.where(mask, x, -np.inf).max(-1), empty, ok, "lom")
 
 
 #: method name -> function (read-only)
 METHODS = MappingProxyType(
     {"centroid": centroid, "bisector": bisector, "mom": mom, "som": som, "lom": lom})
+#: method name -> its body without the input checks (``_defuzz_trusted``)
+_TRUSTED = MappingProxyType(
+    {"centroid": _centroid, "bisector": _bisector, "mom": _mom, "som": _som, "lom": _lom})
 
 
 def defuzz(x, mfx, method="centroid", empty=None):
@@ -333,3 +355,26 @@ def defuzz(x, mfx, method="centroid", empty=None):
             f"defuzz method must be one of {sorted(METHODS)}, got {method!r}"
         ) from None
     return fn(x, mfx, empty=empty)
+
+
+def _defuzz_trusted(x, mfx, method, empty):
+    """:func:`defuzz` without its checks, for internal callers whose arrays are already valid.
+
+    ``x`` a float 1-D universe, sorted and finite; ``mfx`` a float array ``(..., x.size)`` of
+    finite memberships >= 0; ``method`` a key of :data:`METHODS`; ``empty`` a finite number
+    or ``None``. The same arithmetic as the public functions, so the same bits; nothing is
+    checked (the per-call checks cost as much as the defuzzification of a few dozen sets).
+    """
+    return _TRUSTED[method](x, mfx, empty)
+
+
+def _max_methods_trusted(x, mfx, empty, parts):
+    """mom, som and lom of the rows of ``mfx``, sharing one pass for the highest plateau.
+
+    ``parts`` maps a method of ``("mom", "som", "lom")`` to the row indices it is asked
+    for; returns ``{method: values of those rows}``. Unchecked, as :func:`_defuzz_trusted`;
+    each row's value is the one the public function gives it (rows are independent).
+    """
+    mask, ok = _max_mask(mfx)
+    fns = {"mom": _mom, "som": _som, "lom": _lom}
+    return {m: fns[m](x, None, empty, (mask[rows], ok[rows])) for m, rows in parts.items()}

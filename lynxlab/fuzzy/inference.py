@@ -132,6 +132,15 @@ def _universe(var: Variable, resolution: int) -> np.ndarray:
     return np.unique(np.concatenate(pts))
 
 
+def _sum_terms(op, s, T):
+    """``op(s[..., :, None], T).sum(-2)``, term by term in the same order (the same bits)."""
+    s = s[..., None]
+    agg = op(s[..., 0, :], T[0])
+    for j in range(1, T.shape[0]):
+        agg += op(s[..., j, :], T[j])
+    return agg
+
+
 class MamdaniSystem:
     """A Mamdani (min) or Larsen (product) fuzzy system, MISO or MIMO.
 
@@ -226,6 +235,8 @@ class MamdaniSystem:
         self.universes = tuple(_universe(o, resolution) for o in self.outputs)
         self._T = tuple(np.stack([t(u) for t in o.terms]) for o, u in
                         zip(self.outputs, self.universes, strict=True))
+        # per output, each rule's consequent term on the universe (sum aggregation, min)
+        self._CT = tuple(C @ T for C, T in zip(self._cons, self._T, strict=True))
         # inputs whose terms are all triangles/trapezoids: their memberships as one array
         # expression (the same as trimf/trapmf, without a parameter check per term and call)
         from .fast import _PL  # fast.py builds on this module: no top-level import
@@ -387,27 +398,42 @@ class MamdaniSystem:
         if w.ndim < 1 or w.shape[-1] != self.n_rules or not np.isfinite(w).all():
             raise ValueError(f"w must be finite rule strengths of shape (..., {self.n_rules}), "
                              f"got shape {w.shape}")
+        return self._output_sets(w, aggregation)
+
+    def _output_sets(self, w, aggregation):
+        """:meth:`output_sets` without its checks: ``w`` a float array (..., n_rules) of
+        finite strengths, ``aggregation`` one of :data:`AGGREGATIONS` (trusted callers)."""
+        # term by term and rule by rule, in the order the reductions of one
+        # (..., n, N) array take (a temporary n times smaller; the same bits)
         out = []
-        for C, T, u in zip(self._cons, self._T, self.universes, strict=True):
+        for C, T, CT, u in zip(self._cons, self._T, self._CT, self.universes, strict=True):
             if aggregation == "max":
                 agg = self._implicate(np.max(w[..., :, None] * C, axis=-2), T)
             elif self.implication == "prod":
                 # sum_r w_r mu_c(r) = sum_t (sum over the rules concluding t of w_r) mu_t
-                agg = ((w[..., :, None] * C).sum(-2)[..., :, None] * T).sum(-2)
+                agg = _sum_terms(np.multiply, (w[..., :, None] * C).sum(-2), T)
             else:
                 # only firing rules contribute: the k strongest of each point, exactly
                 k = max(int((w > 0).sum(-1).max(initial=0)), 1)
                 top = np.argpartition(-w, k - 1, axis=-1)[..., :k] if k < w.shape[-1] \
                     else np.broadcast_to(np.arange(k), w.shape)
-                agg = np.minimum(np.take_along_axis(w, top, -1)[..., None],
-                                 (C @ T)[top]).sum(-2)
+                wk = np.take_along_axis(w, top, -1)[..., None]
+                agg = np.minimum(wk[..., 0, :], CT[top[..., 0]])
+                for j in range(1, k):
+                    agg += np.minimum(wk[..., j, :], CT[top[..., j]])
             out.append((u, agg))
         return out
 
     def _implicate(self, s, T):
-        if self.implication == "min":
-            return np.minimum(s[..., :, None], T).max(axis=-2)
-        return (s[..., :, None] * T).max(axis=-2)
+        # term by term: max and min are exact, so the same bits as
+        # min(s[..., :, None], T).max(-2) with a temporary n_terms times smaller
+        op = np.minimum if self.implication == "min" else np.multiply
+        s = s[..., None]
+        agg = op(s[..., 0, :], T[0])
+        tmp = np.empty_like(agg)
+        for j in range(1, T.shape[0]):
+            np.maximum(agg, op(s[..., j, :], T[j], out=tmp), out=agg)
+        return agg
 
     def evaluate(self, *x) -> tuple:
         """Crisp outputs: a tuple with one array (shape of the broadcast inputs) per output.

@@ -40,7 +40,7 @@ import itertools
 import numpy as np
 
 from ..checks import positive_int
-from .defuzz import METHODS, defuzz
+from .defuzz import METHODS, _defuzz_trusted, _max_methods_trusted
 from .fast import FastMamdani
 from .flc import DEFAULT_K_DE, DEFAULT_K_E, DEFAULT_K_U, FuzzyController, thesis_flc_system
 from .inference import AGGREGATIONS, IMPLICATIONS
@@ -53,6 +53,7 @@ DEFUZZIFIERS = ("centroid", "bisector", "mom", "som", "lom")
 COMBINATIONS = tuple(itertools.product(IMPLICATIONS, AGGREGATIONS, DEFUZZIFIERS))
 #: The thesis's combination (Sec. 4.3).
 REFERENCE = ("min", "max", "centroid")
+_MAX_METHODS = ("mom", "som", "lom")
 
 
 def check_combos(combos) -> tuple:
@@ -123,7 +124,16 @@ class StudyFLC(FuzzyController):
         for k, c in enumerate(self.combos):
             if not self.exact[k]:
                 by_method.setdefault(c[2], []).append(cols[k])
-        self._methods = [(m, np.concatenate(cs)) for m, cs in by_method.items()]
+        # centroid and bisector one by one; mom, som and lom share one pass for the plateau
+        self._methods = [(m, np.concatenate(cs)) for m, cs in by_method.items()
+                         if m not in _MAX_METHODS]
+        plateau = [(m, np.concatenate(cs)) for m, cs in by_method.items() if m in _MAX_METHODS]
+        self._plateau = None
+        if plateau:
+            union = np.concatenate([cs for _, cs in plateau])
+            at = np.cumsum([0] + [cs.size for _, cs in plateau])
+            self._plateau = (union, {m: np.arange(at[i], at[i + 1])
+                                     for i, (m, _) in enumerate(plateau)})
 
     def reset(self, n: int) -> None:
         """Clear the state; ``n`` must be ``len(combos) * n_joints``.
@@ -160,8 +170,14 @@ class StudyFLC(FuzzyController):
         if self._groups:
             u = self.system.universes[0]
             sets = np.zeros(E.shape + u.shape)
+            # the unchecked paths: w (exact memberships, min) and the sets are valid
             for system, agg, cols in self._groups:
-                sets[cols] = system.output_sets(w[cols], agg)[0][1]
+                sets[cols] = system._output_sets(w[cols], agg)[0][1]
+            empty = self.system.no_fire[0]
             for method, cols in self._methods:
-                U[cols] = defuzz(u, sets[cols], method, empty=self.system.no_fire[0])
+                U[cols] = _defuzz_trusted(u, sets[cols], method, empty)
+            if self._plateau is not None:
+                union, parts = self._plateau
+                for m, v in _max_methods_trusted(u, sets[union], empty, parts).items():
+                    U[union[parts[m]]] = v
         return U, w.max(-1) > 0
