@@ -270,7 +270,7 @@ class Lynx6(DHRobot):
         """
         T = check_transform(T)
 
-        res = solve_poses(self, T[None], tol, self._check_q_ref(q_ref))[0]
+        res = solve_poses(self, T[None], _check_tol(tol), self._check_q_ref(q_ref))[0]
         if isinstance(res, UnreachableError):
             raise res
         return res
