@@ -62,6 +62,12 @@ def _ik_position(**kw):
     return LYNX6.ik_position([0.2, 0.0, 0.1], 0.0, **kw)
 
 
+def _ik_position_many(**kw):
+    from lynxlab.kinematics.lynx6 import LYNX6
+
+    return LYNX6.ik_position_many([[0.2, 0.0, 0.1]], 0.0, **kw)
+
+
 def _from_structure(**kw):
     from lynxlab.fuzzy.inference import MamdaniSystem
 
@@ -135,6 +141,7 @@ CALLS = {
     "lynxlab.ijc.course_pid": _thesis_pid,
     "lynxlab.ijc.load_deviation_deg": _load_deviation,
     "lynxlab.kinematics.lynx6.Lynx6.ik_position": _ik_position,
+    "lynxlab.kinematics.lynx6.Lynx6.ik_position_many": _ik_position_many,
     "lynxlab.results.case_study.fsc_controller": _fsc_controller,
     "lynxlab.supervisory.controller.FuzzySupervisoryPID": _fsc,
     "lynxlab.viz.arm3d.show": _show,

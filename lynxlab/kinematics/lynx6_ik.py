@@ -32,7 +32,13 @@ LIMIT_SLACK = 1e-6
 
 
 def wrap(x):
-    """Angles mapped to (-pi, pi]."""
+    """Angles mapped to (-pi, pi].
+
+    Parameters
+    ----------
+    x : float or array_like
+        Angles, radians.
+    """
     return -((-np.asarray(x) + math.pi) % _TWO_PI - math.pi)
 
 
