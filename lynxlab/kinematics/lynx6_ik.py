@@ -155,8 +155,8 @@ def branch_candidates(robot, Ts, tol: float):
     geom : numpy.ndarray, shape (M, 3)
         The candidate's arm-plane wrist point and ``theta_234``: ``(wx, wy, phi)``.
     problem : callable
-        ``problem(i)``: the :class:`UnreachableError` of pose ``i`` (one with no
-        candidate): the front branch's reason.
+        ``problem(i)``: the :class:`~lynxlab.errors.UnreachableError` of pose ``i`` (one
+        with no candidate): the front branch's reason.
     """
     a2, a3, a4, d5 = robot.a2, robot.a3, robot.a4, robot.d5
     base = _arm_plane_azimuths(Ts)
@@ -255,7 +255,7 @@ def _outside_excess(q, lo, hi):
 
 
 def solve_poses(robot, Ts, tol: float, q_ref=None) -> list:
-    """The closed-form IK of every pose of ``Ts``: an :class:`IKResult` or an error each.
+    """The closed-form IK of every pose of ``Ts``: an IK result or an error each.
 
     What :meth:`lynxlab.kinematics.Lynx6.ik` documents, for a stack of checked poses.
 
@@ -347,7 +347,7 @@ def solve_poses(robot, Ts, tol: float, q_ref=None) -> list:
 
 
 def _no_solution(robot, worst, best_gap, tol):
-    """The :class:`UnreachableError` of a pose whose candidates all failed."""
+    """The :class:`~lynxlab.errors.UnreachableError` of a pose whose candidates all failed."""
     if worst is not None and best_gap is None:
         _, j, q_best, exc = worst
         lk = robot.links[j]
