@@ -272,7 +272,7 @@ def solve_poses(robot, Ts, tol: float, q_ref=None) -> list:
 
     Returns
     -------
-    list of IKResult or UnreachableError
+    list of IKResult or lynxlab.errors.UnreachableError
         One per pose, in order.
     """
     theta, owner, geom, problem = branch_candidates(robot, Ts, tol)
