@@ -32,7 +32,12 @@ import sphinx.util.parallel  # noqa: E402
 # build starts inherit it and leave pictures, not widgets
 os.environ["LYNXLAB_OUTPUT"] = "static"
 args = sys.argv[1:]
-jobs = min(os.cpu_count() or 1, 2)
+# The read runs one process more than there are cores: a notebook's process also waits
+# (its kernel starting, myst-nb parsing the outputs, Section 7.9's serial emulator pacing
+# the arm in real time), and a third process fills those gaps. The write, pure CPU, runs
+# on the cores alone (_write_parallel).
+CORES = os.cpu_count() or 1
+jobs = CORES + 1 if CORES > 1 else 1
 execute = None
 while args[:1] in (["--jobs"], ["--execute"]):
     if args[0] == "--jobs":
@@ -89,11 +94,12 @@ sphinx.builders.make_chunks = _balanced_chunks
 # write's bottleneck (a cached rebuild at load 3: the main process resolved the 79
 # documents in 26 s, the worker wrote them in 40 s), and it waited for the first of three
 # chunks of 27 documents to be resolved before it began. Two workers beside the main
-# process, in chunks of a few documents, keep both cores busy from the start.
+# process, in chunks of a few documents, keep both cores busy from the start (as many
+# workers as cores, however many processes the read had).
 def _write_parallel(self, docnames, nproc, _inner=sphinx.builders.Builder._write_parallel):
     _state["writing"] = True
     try:
-        return _inner(self, docnames, nproc=max(nproc, self.app.parallel))
+        return _inner(self, docnames, nproc=max(nproc, min(self.app.parallel, CORES)))
     finally:
         _state["writing"] = False
 

@@ -28,7 +28,7 @@ def test_notebooks_are_read_one_per_chunk_slowest_first(tmp_path):
     docs = sorted(nbs + ["a/page", "b/page", "intro", "z/p1", "z/p2", "z/p3"])
     recorded = {"a/fast": 1.0, "a/slow": 40.0, "b/middle": 12.0}
     notebooks, others = rs.read_order(docs, src, recorded)
-    # an unrecorded notebook counts as DEFAULT_NOTEBOOK_S (8 s): between 12 s and 1 s
+    # an unrecorded notebook counts as DEFAULT_NOTEBOOK_S (3 s): between 12 s and 1 s
     assert notebooks == ["a/slow", "b/middle", "b/unknown", "a/fast"]
     assert others == [d for d in docs if d not in nbs]
     chunks = rs.chunks(docs, src, recorded, nproc=2)
@@ -38,6 +38,23 @@ def test_notebooks_are_read_one_per_chunk_slowest_first(tmp_path):
     started = chunks[:2] + chunks[2:][::-1]
     assert started[:4] == [[d] for d in notebooks]
     assert all(len(c) <= rs.OTHERS_PER_CHUNK for c in started[4:])
+
+
+def test_api_pages_are_slow_documents_each_read_alone(tmp_path):
+    # autodoc pages took up to 2.5 s each; four to a chunk behind the notebooks, two such
+    # chunks were the read's last 7-11 s (issue 23)
+    src = _book(tmp_path, ["a/nb"])
+    (tmp_path / "api").mkdir()
+    (tmp_path / "api" / "big.md").write_text("```{eval-rst}\n.. automodule:: x\n```\n" * 20)
+    (tmp_path / "api" / "small.md").write_text("```{eval-rst}\n.. automodule:: y\n```\n")
+    (tmp_path / "intro.md").write_text("# Intro\n")
+    docs = ["a/nb", "api/big", "api/small", "intro", "p1", "p2"]
+    slow, others = rs.read_order(docs, src, {"a/nb": 1.0})
+    assert slow == ["api/big", "a/nb", "api/small"]  # 20 x AUTOMODULE_S = 3 s > 1 s > 0.15 s
+    assert others == ["intro", "p1", "p2"]
+    chunks = rs.chunks(docs, src, {"a/nb": 1.0}, nproc=2)
+    started = chunks[:2] + chunks[2:][::-1]
+    assert started == [["api/big"], ["a/nb"], ["api/small"], ["intro", "p1", "p2"]]
 
 
 def test_recorded_times_are_read_from_the_last_build(tmp_path):
