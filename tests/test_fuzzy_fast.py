@@ -340,10 +340,15 @@ def test_other_defuzzifiers_one_point_and_many_agree(method, implication, overla
     assert np.abs(many - dense).max() <= 2 * SPAN / 32000
 
 
+#: Trapezoid corners of 1-6 output terms: repeated corners (vertical edges) anywhere,
+#: shoulders and any overlap (the partitions of the _Overlaps tests)
+_PARTITIONS = st.lists(st.lists(st.sampled_from([-2.5, -2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0,
+                                                 3.0, 3.5]) | st.floats(-2.5, 3.5),
+                                min_size=4, max_size=4), min_size=1, max_size=6)
+
+
 @settings(max_examples=60, deadline=None)
-@given(corners=st.lists(st.lists(st.sampled_from([-2.5, -2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0,
-                                                  3.0, 3.5]) | st.floats(-2.5, 3.5),
-                                 min_size=4, max_size=4), min_size=1, max_size=6),
+@given(corners=_PARTITIONS,
        data=st.data())
 def test_inclusion_exclusion_equals_the_envelope_walk(corners, data):
     # the one-point Mamdani centroid (_Overlaps: layer-cake tables per overlapping set of
@@ -381,9 +386,7 @@ def test_many_points_mamdani_centroid_is_the_one_point_centroid_bit_for_bit(over
 
 
 @settings(max_examples=40, deadline=None)
-@given(corners=st.lists(st.lists(st.sampled_from([-2.5, -2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0,
-                                                  3.0, 3.5]) | st.floats(-2.5, 3.5),
-                                 min_size=4, max_size=4), min_size=1, max_size=6),
+@given(corners=_PARTITIONS,
        data=st.data())
 def test_inclusion_exclusion_rows_equal_one_point_bit_for_bit(corners, data):
     # _Overlaps.centroid_rows (every row at once) against .centroid (one row), on the
