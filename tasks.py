@@ -166,8 +166,8 @@ BOOK_ENV = {"LYNXLAB_OUTPUT": "static"}
 def book_command(out: Path | None = None, *, execute: str = "force",
                  python: Path | str = PY) -> list:
     """The command line that builds the HTML book, warnings as errors (see build_book)."""
-    # .ci/jb_build.py is `jupyter-book build` with Sphinx's parallel read (one process more
-    # than there are cores), so three notebooks execute at once on the 2-core machine.
+    # .ci/jb_build.py is `jupyter-book build` with Sphinx's parallel read (2 jobs), so
+    # two notebooks execute at once.
     cmd = [python, ROOT / ".ci" / "jb_build.py", "--execute", execute, "build", ".", "-W",
            "--keep-going"]
     if execute == "force":

@@ -32,12 +32,16 @@ import sphinx.util.parallel  # noqa: E402
 # build starts inherit it and leave pictures, not widgets
 os.environ["LYNXLAB_OUTPUT"] = "static"
 args = sys.argv[1:]
-# The read runs one process more than there are cores: a notebook's process also waits
-# (its kernel starting, myst-nb parsing the outputs, Section 7.9's serial emulator pacing
-# the arm in real time), and a third process fills those gaps. The write, pure CPU, runs
-# on the cores alone (_write_parallel).
+# The read runs two processes on a machine with two cores or more. Three on this 2-core
+# machine were a few seconds quicker (forced builds, back to back: 150.0 -> 144.1 s,
+# 179.9 -> 167.6 s, 194.7 -> 193.2 s), but in CI, beside the test suite's own kernels, one
+# kernel's heartbeat found its port taken (ZMQError: Address already in use: jupyter_client
+# picks a free TCP port, closes it, and the kernel binds it a second later; another
+# process can take it in between), its traceback went to a cell's stderr and -W failed the
+# build. More kernels starting at once make that race likelier: two it is. The write, pure
+# CPU, runs a worker per core (_write_parallel).
 CORES = os.cpu_count() or 1
-jobs = CORES + 1 if CORES > 1 else 1
+jobs = min(CORES, 2)
 execute = None
 while args[:1] in (["--jobs"], ["--execute"]):
     if args[0] == "--jobs":
