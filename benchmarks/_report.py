@@ -14,13 +14,37 @@ end (:func:`parse`). Not part of the package: the benchmarks' own helper.
 from __future__ import annotations
 
 import os
+import time
 
 PREFIX = "GOAL |"
+#: iterations of :func:`host_ms`'s loop
+PROBE_N = 200_000
+
+
+def host_ms() -> float:
+    """How long this machine takes, now, for a fixed pure-Python loop (ms per 10^6
+    iterations, the best of three): the host's own speed beside the load average.
+
+    The load counts this machine's runnable processes only. On the 2-core VM the same loop
+    took 1.24 to 2.35 s per 10^7 iterations within one minute at load ~1 (the host's
+    other tenants, its clock), and the tuner lines moved with it by up to 2x: a line read
+    beside this number says whether it was measured on a fast or a slow host.
+    """
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        s = 0
+        for i in range(PROBE_N):
+            s += i * i
+        best = min(best, time.perf_counter() - t0)
+    return best * 1e3 * (1_000_000 / PROBE_N)
 
 
 def load() -> str:
-    """The 1-minute load average and the core count, for the record beside the numbers."""
-    return f"load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
+    """The 1-minute load average, the core count and :func:`host_ms`, for the record
+    beside the numbers."""
+    return (f"load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores, "
+            f"host {host_ms():.0f} ms/1e6 loop")
 
 
 def goal_line(what: str, value: float, unit: str, goal: float, *, at_most: bool = True,

@@ -17,6 +17,7 @@ def test_a_missed_goal_makes_bench_fail(capsys):
     missed = goal_line("slow thing", 3.0, "ms", 2.0, note="max 4 ms")
     speedup = goal_line("speed-up", 60.0, "x", 50.0, at_most=False)
     assert "load " in met and "max 4 ms; load " in missed  # every line carries the load
+    assert " ms/1e6 loop" in met  # and the host's speed when it was printed
     rows = [["bench_x", *r] for r in parse("\n".join([met, speedup]))]
     assert tasks.bench_summary(rows) == 0
     rows = [["bench_x", *r] for r in parse("\n".join([met, missed, speedup]))]
