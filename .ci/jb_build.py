@@ -23,11 +23,16 @@ sys.modules.setdefault("rfc3987_syntax", None)
 import doctree_owner  # noqa: E402  (beside this script)
 import jupyter_book.cli.main as jb_cli  # noqa: E402
 import jupyter_book.sphinx as jb_sphinx  # noqa: E402
+import kernel_exit  # noqa: E402  (beside this script)
 import read_schedule  # noqa: E402  (beside this script)
 import sphinx.application  # noqa: E402
 import sphinx.builders  # noqa: E402
 import sphinx.util.parallel  # noqa: E402
 
+# a notebook's kernel is killed once its last cell has run, not asked to shut down and
+# waited for (kernel_exit.py: 0.3-0.8 s per notebook, 2.6 s when it had not exited by the
+# SIGTERM)
+kernel_exit.install()
 # the explicit signal of a book build (lynxlab.viz.context.static_output): the kernels the
 # build starts inherit it and leave pictures, not widgets
 os.environ["LYNXLAB_OUTPUT"] = "static"
