@@ -42,6 +42,19 @@ def _run(*cmd, env=None, check=True) -> int:
     return subprocess.run([str(c) for c in cmd], cwd=ROOT, env=env, check=check).returncode
 
 
+def _run_together(*cmds) -> None:
+    """Run independent commands at once (a core each) and wait for all; raise
+    ``subprocess.CalledProcessError`` for the first that failed."""
+    procs = []
+    for cmd in cmds:
+        print("+", " ".join(str(c) for c in cmd), flush=True)
+        procs.append(subprocess.Popen([str(c) for c in cmd], cwd=ROOT))
+    codes = [p.wait() for p in procs]
+    for cmd, rc in zip(cmds, codes, strict=True):
+        if rc:
+            raise subprocess.CalledProcessError(rc, [str(c) for c in cmd])
+
+
 #: The course kernel always draws with matplotlib's inline backend: a kernel that inherits
 #: MPLBACKEND=Agg (from a CI job, a shell profile) shows no figure at all, in the book
 #: build and in JupyterLab alike.
@@ -130,10 +143,17 @@ def ensure_env() -> dict:
         # fresh environment; instead each module is compiled once, on its first import,
         # into the venv (the environment below lets Python write those .pyc files)
         # (--disable-pip-version-check: no look-up of pip's newest version at each call)
-        _run(PY, "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
-             "--no-compile", "-r", "environment.txt")
-        _run(PY, "-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--no-deps",
-             "-e", ".")
+        # The package's own editable install takes nothing from environment.txt (--no-deps;
+        # its build backend comes in pip's isolated build environment) and touches none of
+        # its files, so it runs beside that install, on the other core: pip spends the
+        # install's ~20 s mostly on one core, reading every release of each project's index
+        # page, and the editable build took another 4.5 s after it (issue 23).
+        # (--no-warn-conflicts: lynxlab's own dependencies are still being installed)
+        _run_together(
+            [PY, "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
+             "--no-compile", "-r", "environment.txt"],
+            [PY, "-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--no-deps",
+             "--no-warn-conflicts", "-e", "."])
         # The notebooks name the kernel "python3": make that this environment's Python,
         # whatever kernels the machine or the user already has.
         _run(PY, *_kernel_install_args())

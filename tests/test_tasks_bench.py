@@ -41,6 +41,8 @@ def test_a_fresh_environment_upgrades_pip_only_when_it_is_old(tmp_path, monkeypa
     monkeypatch.setattr(t, "STAMP", venv_dir / ".stamp")
     calls = []
     monkeypatch.setattr(t, "_run", lambda *cmd, **kw: calls.append([str(c) for c in cmd]))
+    monkeypatch.setattr(t, "_run_together",
+                        lambda *cmds: calls.extend([str(c) for c in cmd] for cmd in cmds))
 
     def upgrades(pip_dist):
         for old in site.glob("pip-*"):

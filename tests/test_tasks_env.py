@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import subprocess
 
+import pytest
 from conftest import _tasks
 
 tasks = _tasks()
@@ -60,3 +61,29 @@ def test_the_bundled_wheel_is_a_pip_that_runs():
     out = subprocess.run([tasks.sys.executable, str(wheel / "pip"), "--version"],
                          capture_output=True, text=True, check=True).stdout
     assert out.startswith("pip ")
+
+
+
+def _waits_for(mine, other):
+    """A command that marks ``mine`` and exits 0 once ``other`` is marked (1 after 10 s)."""
+    return [tasks.sys.executable, "-c",
+            "import pathlib, sys, time\n"
+            f"pathlib.Path({str(mine)!r}).touch()\n"
+            "for _ in range(1000):\n"
+            f"    if pathlib.Path({str(other)!r}).exists(): sys.exit(0)\n"
+            "    time.sleep(0.01)\n"
+            "sys.exit(1)\n"]
+
+
+def test_commands_run_together_are_running_at_the_same_time(tmp_path):
+    # the editable install runs beside environment.txt's (ensure_env): each of these two
+    # ends only once it has seen the other start, which one after the other cannot do
+    a, b = tmp_path / "a", tmp_path / "b"
+    tasks._run_together(_waits_for(a, b), _waits_for(b, a))
+
+
+def test_a_failure_of_any_command_run_together_raises(tmp_path):
+    py = tasks.sys.executable
+    with pytest.raises(subprocess.CalledProcessError) as err:
+        tasks._run_together([py, "-c", "pass"], [py, "-c", "raise SystemExit(3)"])
+    assert err.value.returncode == 3
