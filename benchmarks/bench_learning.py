@@ -15,9 +15,9 @@ import time
 import numpy as np
 
 from lynxlab import thesis
-from lynxlab.fuzzy.inference_study import inference_study
 from lynxlab.fuzzy.rule_search import optimise_rules, rule_cost
 from lynxlab.fuzzy.wang_mendel import table_array
+from lynxlab.results.inference_choices import inference_study
 
 
 def timed(label, fn):

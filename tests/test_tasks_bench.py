@@ -58,3 +58,39 @@ def test_a_fresh_environment_upgrades_pip_only_when_it_is_old(tmp_path, monkeypa
     assert not upgrades("pip-26.3.1.dist-info")
     assert t._pip_version() == (26, 3)
     assert upgrades("pip-23.2.1.dist-info")
+
+
+def _imports_from_lynxlab(script):
+    import ast
+
+    tree = ast.parse(script.read_text())
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("lynxlab"):
+            for alias in node.names:
+                yield node.module, alias.name
+
+
+def test_every_benchmark_imports_names_the_package_has():
+    # `tasks.py bench` runs every script, and a script that no longer imports fails it
+    # (bench_learning still imported inference_study from where it had moved away)
+    import importlib.util
+
+    scripts = sorted((ROOT / "benchmarks").glob("bench_*.py"))
+    assert scripts
+    missing = [f"{s.name}: from {mod} import {name}" for s in scripts
+               for mod, name in _imports_from_lynxlab(s)
+               if not hasattr(importlib.import_module(mod), name)
+               and importlib.util.find_spec(f"{mod}.{name}") is None]
+    assert not missing, missing
+
+
+def test_the_hardware_benchmark_runs_on_the_strict_emulator():
+    # it streams to a fresh emulator as to a board just switched on (no pulse yet: the
+    # pose is confirmed) at a baud rate whose wire carries its rates; one it cannot carry
+    # is refused and reported, not a crash. Only the exit status is checked (no timing).
+    import subprocess
+
+    out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_hardware.py"),
+                          "0.05"], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "quintic move at 50 Hz:" in out.stdout
