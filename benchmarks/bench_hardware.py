@@ -7,8 +7,9 @@ pseudo-terminal with pyserial at 115200 baud, as :func:`lynxlab.hardware.stream`
 a real board, and prints the mean period, the jitter (standard deviation of the periods),
 the worst period, the latest tick and the time per tick spent writing the command and
 reading the pulses back. A rate that the wire cannot carry is refused by ``stream``, as it
-would be on the board; its reason is printed instead. Numbers only; nothing is asserted (they depend on the machine's load; the
-emulator runs in the same process, so it shares the interpreter with the loop).
+would be on the board; its reason is printed instead. Numbers only; nothing is asserted
+(they depend on the machine's load; the emulator runs in the same process, so it shares
+the interpreter with the loop).
 """
 
 from __future__ import annotations
