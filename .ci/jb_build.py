@@ -25,6 +25,7 @@ import jupyter_book.cli.main as jb_cli  # noqa: E402
 import jupyter_book.sphinx as jb_sphinx  # noqa: E402
 import kernel_exit  # noqa: E402  (beside this script)
 import read_schedule  # noqa: E402  (beside this script)
+import sidebar_toc  # noqa: E402  (beside this script)
 import sphinx.application  # noqa: E402
 import sphinx.builders  # noqa: E402
 import sphinx.util.parallel  # noqa: E402
@@ -33,6 +34,9 @@ import sphinx.util.parallel  # noqa: E402
 # waited for (kernel_exit.py: 0.3-0.8 s per notebook, 2.6 s when it had not exited by the
 # SIGTERM)
 kernel_exit.install()
+# every page's sidebar from titles-only copies of the tables of contents, made once as the
+# write begins (sidebar_toc.py: the full copies were half of the write's CPU)
+sidebar_toc.install()
 # the explicit signal of a book build (lynxlab.viz.context.static_output): the kernels the
 # build starts inherit it and leave pictures, not widgets
 os.environ["LYNXLAB_OUTPUT"] = "static"
@@ -184,6 +188,7 @@ def _timed_build(self, *a, _inner=sphinx.application.Sphinx.build, **kw):
         return []  # (env-updated's handlers return documents to read again: none)
 
     self.connect("env-updated", read_done)
+    self.connect("write-started", lambda app, builder: sidebar_toc.prepare(builder.env))
     try:
         return _inner(self, *a, **kw)
     finally:
