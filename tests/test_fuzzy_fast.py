@@ -356,6 +356,15 @@ def test_inclusion_exclusion_equals_the_envelope_walk(corners, data):
     # with vertical edges anywhere (repeated corners), shoulders and any overlap
     from lynxlab.fuzzy.fast import _Overlaps
 
+    terms, S = _terms_and_strengths(corners, data)
+    f = FastMamdani(_system_for(terms, "min"))
+    ov = _Overlaps(f.outs[0])
+    assert ov.ok
+    walk = FastMamdani.centroid_exact([pl_params(t) for t in terms], S, LO, HI, True, -7.0)
+    assert ov.centroid(S, -7.0) == pytest.approx(walk, abs=1e-10 * (HI - LO))
+
+
+def _terms_and_strengths(corners, data):
     terms = [Term(f"T{k}", "trapmf", tuple(sorted(c))) for k, c in enumerate(corners)]
     # normal floats only: a subnormal strength (5e-324) underflows every area to zero and
     # neither path means anything there (found: -7.0 against -1.0 for a term clipped at
@@ -363,11 +372,25 @@ def test_inclusion_exclusion_equals_the_envelope_walk(corners, data):
     S = data.draw(st.lists(st.sampled_from([0.0, 1.0])
                            | st.floats(0.0, 1.0, allow_subnormal=False),
                            min_size=len(terms), max_size=len(terms)))
-    f = FastMamdani(_system_for(terms, "min"))
-    ov = _Overlaps(f.outs[0])
-    assert ov.ok
-    walk = FastMamdani.centroid_exact([pl_params(t) for t in terms], S, LO, HI, True, -7.0)
-    assert ov.centroid(S, -7.0) == pytest.approx(walk, abs=1e-10 * (HI - LO))
+    return terms, S
+
+
+@settings(max_examples=60, deadline=None)
+@given(corners=_PARTITIONS,
+       data=st.data())
+def test_the_bisector_that_stops_at_the_tables_half_is_the_full_scan(corners, data):
+    # an FLC step with the bisector (min implication) takes the set's area from the
+    # layer-cake tables and sums the pieces only until half of it (centroid_exact's area):
+    # the full scan's point to rounding, on the partitions above
+    from lynxlab.fuzzy.fast import _Overlaps
+
+    terms, S = _terms_and_strengths(corners, data)
+    ov = _Overlaps(FastMamdani(_system_for(terms, "min")).outs[0])
+    params = [pl_params(t) for t in terms]
+    full = FastMamdani.centroid_exact(params, S, LO, HI, True, -7.0, True)
+    stopped = FastMamdani.centroid_exact(params, S, LO, HI, True, -7.0, True, ov.area(S))
+    assert stopped == pytest.approx(full, abs=1e-10 * (HI - LO))
+    assert ov.area(S) == pytest.approx(ov._sums(S, True)[0], abs=0)  # the same first sum
 
 
 @pytest.mark.parametrize("overlap", [0.7, 1.3, 2.2])

@@ -85,6 +85,14 @@ class _PL:
 DEFUZZ_EXACT = ("centroid", "bisector", "mom", "som", "lom")
 
 
+def _half_in_piece(sub, u0, du, y0, y1):
+    """Where a straight piece from ``(u0, y0)`` to ``(u0 + du, y1)`` has gathered the area
+    ``sub``: ``sub = y0 d + slope d^2 / 2`` solved for ``d`` without cancellation."""
+    slope = (y1 - y0) / du
+    root = math.sqrt(max(y0 * y0 + 2.0 * slope * sub, 0.0))
+    return u0 + 2.0 * sub / (y0 + root)
+
+
 class _Intervals:
     """One output universe cut at every term's corners, for the exact defuzzifiers.
 
@@ -354,6 +362,16 @@ class _Overlaps:
 
     def centroid(self, S, no_fire):
         """Centroid for one list of strengths ``S`` (plain Python floats)."""
+        A, M = self._sums(S, True)
+        return M / A if A > 0.0 else no_fire
+
+    def area(self, S):
+        """The set's area for one list of strengths ``S`` (plain Python floats): the
+        centroid's first sum alone (the exact bisector's total, see centroid_exact)."""
+        return self._sums(S, False)[0]
+
+    def _sums(self, S, moment):
+        """``(area, moment)`` of the set for strengths ``S`` (the moment 0.0 unless asked)."""
         bis = _bisect_right
         A = M = 0.0
         for t0, sets in enumerate(self.by_first):
@@ -374,12 +392,13 @@ class _Overlaps:
                 y = cq - H[k]
                 l0, r0 = lH[k], rH[k]
                 l1, r1 = l0 + y * dl[k], r0 + y * dr[k]
-                lm, rm = l0 + 0.5 * y * dl[k], r0 + 0.5 * y * dr[k]
                 A += sign * (cumA[k] + 0.5 * y * ((r0 - l0) + (r1 - l1)))
-                M += sign * (cumM[k] + y / 12.0 * ((r0 * r0 - l0 * l0)
-                                                    + 4.0 * (rm * rm - lm * lm)
-                                                    + (r1 * r1 - l1 * l1)))
-        return M / A if A > 0.0 else no_fire
+                if moment:
+                    lm, rm = l0 + 0.5 * y * dl[k], r0 + 0.5 * y * dr[k]
+                    M += sign * (cumM[k] + y / 12.0 * ((r0 * r0 - l0 * l0)
+                                                        + 4.0 * (rm * rm - lm * lm)
+                                                        + (r1 * r1 - l1 * l1)))
+        return A, M
 
     def centroid_rows(self, S, no_fire):
         """:meth:`centroid` for every row of ``S`` (N, n_terms) at once, bit for bit.
@@ -881,11 +900,15 @@ class FastMamdani:
         mn = self._imp_min
         if self._method in ("mom", "som", "lom"):
             return self._maximum_exact(terms, row, lo, hi, mn, self._method, nofire)
-        if mn and self._method == "centroid":
+        bisector = self._method == "bisector"
+        area = None
+        if mn:
             ov = self._overlaps_of(k)
             if ov is not None:
-                return ov.centroid(row, nofire)
-        return self.centroid_exact(terms, row, lo, hi, mn, nofire, self._method == "bisector")
+                if not bisector:
+                    return ov.centroid(row, nofire)
+                area = ov.area(row)  # so that the bisector's scan stops at the half
+        return self.centroid_exact(terms, row, lo, hi, mn, nofire, bisector, area)
 
     def _centroid_small(self, k, s):
         """:meth:`_centroid_generic` for a few points: per point, the exact centroid of
@@ -895,7 +918,7 @@ class FastMamdani:
 
     @staticmethod
     def centroid_exact(terms, strengths, lo, hi, implication_min=True, no_fire=0.0,
-                       bisector=False):
+                       bisector=False, area=None):
         """Exact centroid of an aggregated piecewise-linear output set, in plain Python.
 
         Between consecutive breakpoints of the clipped (or scaled) terms -- their corners,
@@ -919,8 +942,14 @@ class FastMamdani:
         bisector : bool
             Return the bisector of area instead: the point splitting the area in halves,
             found on the same straight pieces (each a trapezoid: a quadratic to solve).
+        area : float, optional
+            The set's area, when it is known otherwise (the layer-cake tables of
+            :class:`_Overlaps`): the bisector is then found as the pieces are summed, left
+            to right, and the rest of them is not computed. Equal to the full scan to
+            rounding (the half is half of this area instead of the pieces' sum).
         """
         pieces = [] if bisector else None
+        half = 0.5 * area if bisector and area is not None and area > 0.0 else None
         live, xs = [], [lo, hi]
         for (a, b, c, d), st in zip(terms, strengths, strict=True):
             if st > 0.0 and d >= lo and a <= hi:
@@ -957,8 +986,10 @@ class FastMamdani:
             if len(lines) == 1:
                 y0, y1 = lines[0]
                 area = 0.5 * du * (y0 + y1)
-                A += area
+                before, A = A, A + area
                 if bisector:  # the bisector needs the pieces, not the moment
+                    if half is not None and A >= half and area > 0.0:
+                        return _half_in_piece(half - before, x0, du, y0, y1)
                     pieces.append((area, x0, du, y0, y1))
                 else:
                     M += du / 6.0 * (y0 * (2.0 * x0 + x1) + y1 * (x0 + 2.0 * x1))
@@ -982,8 +1013,10 @@ class FastMamdani:
                 u0, u1 = x0 + f * du, x0 + g * du
                 h = u1 - u0
                 area = 0.5 * h * (yf + yg)
-                A += area
+                before, A = A, A + area
                 if bisector:
+                    if half is not None and A >= half and area > 0.0:
+                        return _half_in_piece(half - before, u0, h, yf, yg)
                     pieces.append((area, u0, h, yf, yg))
                 else:
                     M += h / 6.0 * (yf * (2.0 * u0 + u1) + yg * (u0 + 2.0 * u1))
@@ -997,10 +1030,7 @@ class FastMamdani:
         half, before = 0.5 * A, 0.0
         for area, u0, du, y0, y1 in pieces:  # each piece's area as it was summed into A
             if before + area >= half and area > 0.0:
-                sub = half - before  # = y0 d + slope d^2 / 2, solved without cancellation
-                slope = (y1 - y0) / du
-                root = math.sqrt(max(y0 * y0 + 2.0 * slope * sub, 0.0))
-                return u0 + 2.0 * sub / (y0 + root)
+                return _half_in_piece(half - before, u0, du, y0, y1)
             before += area
         return pieces[-1][1] + pieces[-1][2]  # rounding left the half past the last piece
 
