@@ -20,16 +20,43 @@ are its exit handlers (``atexit``, IPython's history save): the book uses none
 
 from __future__ import annotations
 
+import os
+import tempfile
+
 import nbclient
+from traitlets.config import Config
 
 #: the NotebookClient option that this module changes, and its value here
 SHUTDOWN = "immediate"
+#: whether the kernels talk over Unix sockets of their own (:func:`ipc_config`)
+IPC = os.name == "posix"
 
 
 def execute(nb, cwd=None, km=None, **kwargs):
-    """``nbclient.execute`` with the kernel killed once the last cell has run."""
+    """``nbclient.execute`` with the kernel killed once the last cell has run, talking
+    over sockets of its own (:func:`ipc_config`) where the system has them."""
     kwargs.setdefault("shutdown_kernel", SHUTDOWN)
-    return nbclient.execute(nb, cwd=cwd, km=km, **kwargs)
+    if km is not None or "config" in kwargs or not IPC:
+        return nbclient.execute(nb, cwd=cwd, km=km, **kwargs)
+    with tempfile.TemporaryDirectory(prefix="lynxlab-kernel-") as sockets:
+        return nbclient.execute(nb, cwd=cwd, config=ipc_config(sockets), **kwargs)
+
+
+def ipc_config(folder) -> Config:
+    """The kernel's five channels as Unix sockets in ``folder``, not TCP ports.
+
+    Over TCP, jupyter_client picks a free port, closes it and writes it into the kernel's
+    connection file, and the kernel binds it about a second later: another process may
+    take it in between (in CI, beside the test suite's kernels, a heartbeat found its
+    port taken: ZMQError "Address already in use", and -W failed the build on the
+    traceback). A socket path in a folder of this kernel's own cannot be taken by anyone
+    else. (jupyter_client's own IPC default is a path relative to the notebook's folder,
+    shared by two notebooks of one chapter run at once, so the folder is given here.)
+    """
+    cfg = Config()
+    cfg.KernelManager.transport = "ipc"
+    cfg.KernelManager.ip = os.path.join(str(folder), "kernel")
+    return cfg
 
 
 def install() -> None:

@@ -8,6 +8,7 @@ one notebook, executed once the book's way and once nbclient's default way.
 from __future__ import annotations
 
 import importlib.util
+from pathlib import Path
 
 import pytest
 from conftest import ROOT
@@ -28,6 +29,10 @@ def _notebook(tmp_path):
         "import time\nfor i in range(3):\n    print(i, flush=True); time.sleep(0.05)",
         f"import atexit\n_ = atexit.register(lambda: open({str(at_exit)!r}, 'w').write('exit'))",
         "6 * 7",
+        # the channels the kernel was started with
+        "from ipykernel import get_connection_info\n"
+        "info = get_connection_info(unpack=True)\n"
+        "print(info['transport'], info['ip'])",
     ]
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(c) for c in cells])
     return nb, written, at_exit
@@ -44,7 +49,14 @@ def test_the_kernel_is_killed_after_every_output_arrived(tmp_path, how):
     run = kernel_exit.execute if how == "book" else __import__("nbclient").execute
     run(nb, cwd=str(tmp_path), kernel_name="python3", timeout=120)
     # every output arrived and the cells' own file is there, either way
-    assert [_texts(c) for c in nb.cells] == ["", "0\n1\n2\n", "", "42"]
+    texts = [_texts(c) for c in nb.cells]
+    assert texts[:4] == ["", "0\n1\n2\n", "", "42"]
+    transport, ip = texts[4].split()
+    if how == "book":  # Unix sockets in a folder of the kernel's own, removed after
+        assert transport == "ipc" and ip.endswith("/kernel")
+        assert not Path(ip).parent.exists()
+    else:  # nbclient's default: TCP on loopback
+        assert transport == "tcp" and ip == "127.0.0.1"
     assert written.read_text() == "cell"
     # the exit handler ran only where the kernel was asked to shut down
     assert at_exit.exists() == (how == "graceful")
