@@ -165,7 +165,7 @@ def ensure_env() -> dict:
     env["PYTHONHASHSEED"] = "0"
     # The simulations multiply tiny matrices once per sample: a multi-threaded BLAS only
     # adds overhead there (measured 25x slower on 2 cores), and the book build already
-    # runs two notebooks at once.
+    # runs a notebook per core and one more.
     for var in THREAD_VARS:
         env.setdefault(var, "1")
     # No MPLBACKEND here: kernels choose the inline backend (KERNEL_ENV), and scripts and
@@ -186,8 +186,8 @@ BOOK_ENV = {"LYNXLAB_OUTPUT": "static"}
 def book_command(out: Path | None = None, *, execute: str = "force",
                  python: Path | str = PY) -> list:
     """The command line that builds the HTML book, warnings as errors (see build_book)."""
-    # .ci/jb_build.py is `jupyter-book build` with Sphinx's parallel read (2 jobs), so
-    # two notebooks execute at once.
+    # .ci/jb_build.py is `jupyter-book build` with Sphinx's parallel read (a process per
+    # core and one more), so that many notebooks execute at once.
     cmd = [python, ROOT / ".ci" / "jb_build.py", "--execute", execute, "build", ".", "-W",
            "--keep-going"]
     if execute == "force":

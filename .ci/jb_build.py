@@ -41,16 +41,17 @@ sidebar_toc.install()
 # build starts inherit it and leave pictures, not widgets
 os.environ["LYNXLAB_OUTPUT"] = "static"
 args = sys.argv[1:]
-# The read runs two processes on a machine with two cores or more. Three on this 2-core
-# machine were a few seconds quicker (forced builds, back to back: 150.0 -> 144.1 s,
-# 179.9 -> 167.6 s, 194.7 -> 193.2 s), but in CI, beside the test suite's own kernels, one
-# kernel's heartbeat found its port taken (ZMQError: Address already in use: jupyter_client
-# picks a free TCP port, closes it, and the kernel binds it a second later; another
-# process can take it in between), its traceback went to a cell's stderr and -W failed the
-# build. More kernels starting at once make that race likelier: two it is. The write, pure
-# CPU, runs a worker per core (_write_parallel).
+# The read runs one process more than there are cores, so that no core waits while a
+# kernel starts or a page waits for its kernel: forced builds back to back on this 2-core
+# machine, 2 processes against 3: 139.7 -> 135.0 s and 138.6 -> 123.5 s. That needs the
+# kernels on Unix sockets of their own (kernel_exit.py): over TCP, jupyter_client picks a
+# free port, closes it, and the kernel binds it a second later, so another process can
+# take it in between, and in CI, beside the test suite's kernels, one heartbeat found its
+# port taken (ZMQError: Address already in use; the traceback in a cell's stderr failed
+# -W). Where there are no Unix sockets the read stays at two processes, where that race
+# was rare. The write, pure CPU, runs a worker per core (_write_parallel).
 CORES = os.cpu_count() or 1
-jobs = min(CORES, 2)
+jobs = CORES + 1 if kernel_exit.IPC else min(CORES, 2)
 execute = None
 while args[:1] in (["--jobs"], ["--execute"]):
     if args[0] == "--jobs":
@@ -135,7 +136,7 @@ sphinx.builders.Builder.write_doctree = _write_doctree
 
 
 # Where the build's time goes: after Sphinx's build, print the read phase (which executes
-# the notebooks, two at a time), the write phase, and each notebook's execution time as
+# the notebooks, several at a time), the write phase, and each notebook's execution time as
 # myst-nb recorded it (slowest first); the same table goes to <outdir>/../exec_times.txt.
 def _report_times(app, t_start, t_read, wall_start=None):
     import time
