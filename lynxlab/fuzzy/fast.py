@@ -901,14 +901,14 @@ class FastMamdani:
         if self._method in ("mom", "som", "lom"):
             return self._maximum_exact(terms, row, lo, hi, mn, self._method, nofire)
         bisector = self._method == "bisector"
-        area = None
+        total = None
         if mn:
             ov = self._overlaps_of(k)
             if ov is not None:
                 if not bisector:
                     return ov.centroid(row, nofire)
-                area = ov.area(row)  # so that the bisector's scan stops at the half
-        return self.centroid_exact(terms, row, lo, hi, mn, nofire, bisector, area)
+                total = ov.area(row)  # so that the bisector's scan stops at the half
+        return self.centroid_exact(terms, row, lo, hi, mn, nofire, bisector, total)
 
     def _centroid_small(self, k, s):
         """:meth:`_centroid_generic` for a few points: per point, the exact centroid of
@@ -918,7 +918,7 @@ class FastMamdani:
 
     @staticmethod
     def centroid_exact(terms, strengths, lo, hi, implication_min=True, no_fire=0.0,
-                       bisector=False, area=None):
+                       bisector=False, total_area=None):
         """Exact centroid of an aggregated piecewise-linear output set, in plain Python.
 
         Between consecutive breakpoints of the clipped (or scaled) terms -- their corners,
@@ -942,14 +942,15 @@ class FastMamdani:
         bisector : bool
             Return the bisector of area instead: the point splitting the area in halves,
             found on the same straight pieces (each a trapezoid: a quadratic to solve).
-        area : float, optional
+        total_area : float, optional
             The set's area, when it is known otherwise (the layer-cake tables of
             :class:`_Overlaps`): the bisector is then found as the pieces are summed, left
             to right, and the rest of them is not computed. Equal to the full scan to
             rounding (the half is half of this area instead of the pieces' sum).
         """
         pieces = [] if bisector else None
-        half = 0.5 * area if bisector and area is not None and area > 0.0 else None
+        half = (0.5 * total_area if bisector and total_area is not None and total_area > 0.0
+                else None)
         live, xs = [], [lo, hi]
         for (a, b, c, d), st in zip(terms, strengths, strict=True):
             if st > 0.0 and d >= lo and a <= hi:
