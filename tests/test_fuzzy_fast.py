@@ -381,8 +381,7 @@ def _terms_and_strengths(corners, data):
 def test_the_bisector_that_stops_at_the_tables_half_is_the_full_scan(corners, data):
     # an FLC step with the bisector (min implication) takes the set's area from the
     # layer-cake tables and sums the pieces only until half of it (centroid_exact's
-    # total_area):
-    # the full scan's point to rounding, on the partitions above
+    # total_area): the full scan's point to rounding, on the partitions above
     from lynxlab.fuzzy.fast import _Overlaps
 
     terms, S = _terms_and_strengths(corners, data)
