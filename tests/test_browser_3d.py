@@ -144,13 +144,12 @@ def test_opening_the_panel_exposes_it_again(static_page, page):
     _shot(page, 1, path=SHOTS / "static_panel_opened.png")
 
 
-def _settle(page, expression: str, timeout: float = 10.0) -> None:
-    """Let the page run until the JS ``expression`` holds, at most ``timeout`` s (the
-    assertion after it then says what did not happen)."""
-    try:
-        page.wait_for(expression, timeout=timeout, interval=0.1)
-    except TimeoutError:
-        pass
+def _settle(page, done, timeout: float = 10.0) -> None:
+    """Let the page run until ``done()`` holds, at most ``timeout`` s (the assertion after
+    it then says what did not happen)."""
+    deadline = time.monotonic() + timeout
+    while not done() and time.monotonic() < deadline:
+        page.pump(0.1)
 
 
 def test_wheel_scrolls_the_page_until_the_scene_is_clicked(static_page, page):
@@ -166,7 +165,7 @@ def test_wheel_scrolls_the_page_until_the_scene_is_clicked(static_page, page):
     # the page scrolls smoothly: on a busy machine that takes longer than a fixed pause
     # (CI at load ~6 on a slow host: still at 0 after 0.4 s), so each step waits for its
     # effect (at most 10 s: a wheel that does nothing still fails)
-    _settle(page, f"window.scrollY > {y0 + 100}")
+    _settle(page, lambda: page.eval("window.scrollY") > y0 + 100)
     y1, cam1 = page.eval("window.scrollY"), _camera(page, 0)
     hint = page.eval("document.querySelectorAll('.lynxlab-meshcat-hint')[0].className")
     page.screenshot(path=SHOTS / "static_wheel_hint.png")
@@ -180,10 +179,7 @@ def test_wheel_scrolls_the_page_until_the_scene_is_clicked(static_page, page):
     page.page.mouse.click(cx, cy)
     y2, cam2 = page.eval("window.scrollY"), _camera(page, 0)
     page.page.mouse.wheel(0, 240)
-    for _ in range(100):  # until the camera has moved (at most 10 s)
-        page.pump(0.1)
-        if not np.allclose(_camera(page, 0), cam2):
-            break
+    _settle(page, lambda: not np.allclose(_camera(page, 0), cam2))  # the camera moved
     page.pump(0.2)  # and a page that would scroll has had the time to start
     y3, cam3 = page.eval("window.scrollY"), _camera(page, 0)
     assert y3 == y2 and not np.allclose(cam2, cam3), (y2, y3, cam2, cam3)
@@ -191,7 +187,7 @@ def test_wheel_scrolls_the_page_until_the_scene_is_clicked(static_page, page):
     page.page.mouse.move(cx, box["y"] + box["height"] + 400)
     page.page.mouse.move(cx, cy)
     page.page.mouse.wheel(0, 240)
-    _settle(page, f"window.scrollY > {y3 + 100}")
+    _settle(page, lambda: page.eval("window.scrollY") > y3 + 100)
     assert page.eval("window.scrollY") > y3 + 100 and np.allclose(_camera(page, 0), cam3)
     page.eval("window.scrollTo(0, 0)")
     page.pump(0.2)
@@ -202,10 +198,7 @@ def test_wheel_scrolls_the_page_until_the_scene_is_clicked(static_page, page):
     cam4 = _camera(page, 0)
     page.page.mouse.wheel(0, 240)
     # the page scrolls smoothly: on a busy machine that takes longer than a fixed pause
-    for _ in range(30):
-        page.pump(0.1)
-        if page.eval("window.scrollY") > 100:
-            break
+    _settle(page, lambda: page.eval("window.scrollY") > 100, timeout=3.0)
     y5 = page.eval("window.scrollY")
     assert engaged == [True, False] and y5 > 100, (engaged, y5)  # Escape released it
     assert np.allclose(_camera(page, 0), cam4)
