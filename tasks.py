@@ -37,22 +37,26 @@ PY = BIN / "python"
 STAMP = VENV / ".lynxlab-stamp"
 
 
+def _argv(cmd) -> list[str]:
+    """A command as strings, echoed the way the shell's ``set -x`` does."""
+    argv = [str(c) for c in cmd]
+    print("+", " ".join(argv), flush=True)
+    return argv
+
+
 def _run(*cmd, env=None, check=True) -> int:
-    print("+", " ".join(str(c) for c in cmd), flush=True)
-    return subprocess.run([str(c) for c in cmd], cwd=ROOT, env=env, check=check).returncode
+    return subprocess.run(_argv(cmd), cwd=ROOT, env=env, check=check).returncode
 
 
 def _run_together(*cmds) -> None:
     """Run independent commands at once (a core each) and wait for all; raise
     ``subprocess.CalledProcessError`` for the first that failed."""
-    procs = []
-    for cmd in cmds:
-        print("+", " ".join(str(c) for c in cmd), flush=True)
-        procs.append(subprocess.Popen([str(c) for c in cmd], cwd=ROOT))
-    codes = [p.wait() for p in procs]
-    for cmd, rc in zip(cmds, codes, strict=True):
-        if rc:
-            raise subprocess.CalledProcessError(rc, [str(c) for c in cmd])
+    procs = [subprocess.Popen(_argv(cmd), cwd=ROOT) for cmd in cmds]
+    for p in procs:
+        p.wait()
+    for p in procs:
+        if p.returncode:
+            raise subprocess.CalledProcessError(p.returncode, p.args)
 
 
 #: The course kernel always draws with matplotlib's inline backend: a kernel that inherits
@@ -264,8 +268,7 @@ def cmd_test(args) -> int:
     procs = []
 
     def start(cmd, run_env, **kw):
-        print("+", " ".join(str(c) for c in cmd), flush=True)
-        procs.append(subprocess.Popen([str(c) for c in cmd], cwd=ROOT, env=run_env, **kw))
+        procs.append(subprocess.Popen(_argv(cmd), cwd=ROOT, env=run_env, **kw))
         return procs[-1]
 
     try:
@@ -362,8 +365,7 @@ def run_until_interrupted(cmd, env=None, *, stop_timeout: float = 60.0) -> int:
     interrupts = []
     previous = signal.signal(signal.SIGINT, lambda sig, frame: interrupts.append(sig))
     try:
-        print("+", " ".join(str(c) for c in cmd), flush=True)
-        proc = subprocess.Popen([str(c) for c in cmd], cwd=ROOT, env=env,
+        proc = subprocess.Popen(_argv(cmd), cwd=ROOT, env=env,
                                 stdin=subprocess.DEVNULL, start_new_session=os.name != "nt")
         last_stop = None  # when the last Ctrl-C passed the stop on
         while True:
