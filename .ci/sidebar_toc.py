@@ -47,14 +47,10 @@ def _cuttable(env, docname) -> bool:
             and next(toc.findall(addnodes.only), None) is None)
 
 
-class _TitlesOnlyTocs(dict):
+def _titles_only_tocs(env) -> dict:
     """``env.tocs`` as a titles-only toctree reads it: the cut copy where it is exact."""
-
-    def __init__(self, env):
-        super().__init__(env.tocs)
-        for docname in env.tocs:
-            if _cuttable(env, docname):
-                self[docname] = titles_only(env.tocs[docname])
+    return {docname: titles_only(toc) if _cuttable(env, docname) else toc
+            for docname, toc in env.tocs.items()}
 
 
 #: (the full tables of contents, their titles-only copies), as :func:`prepare` made them
@@ -65,7 +61,7 @@ def prepare(env) -> None:
     """Make the titles-only copies of ``env``'s tables of contents; from now on the
     titles-only toctrees of that same ``env.tocs`` are resolved from them (jb_build.py
     calls it as the write begins, after the read, so forked workers share the copies)."""
-    _prepared[:] = [env.tocs, _TitlesOnlyTocs(env)]
+    _prepared[:] = [env.tocs, _titles_only_tocs(env)]
 
 
 def _entries_from_toctree(env, prune, titles_only_, *args, **kwargs):
